@@ -5,41 +5,76 @@
 //!
 //! Run: `cargo bench --bench reference` (all), or `cargo bench --bench reference -- pt` to filter
 //! by algorithm name; `CESTA_BENCH_SECONDS=N` sets the time per measurement (default 6).
+//!
+//! `bpm-kd` and `vcm-kd` are `bpm` and `vcm` searching their light vertices with chapter 5's
+//! kd-tree instead of the hash grid (`--kd-tree`): `cargo bench --bench reference -- vcm vcm-kd`
+//! is the benchmark that chose the grid as the default.
+//!
+//! `ppm` is classic PPM (chapter 8): its camera pass is traced once, SmallVCM's PPM re-traces it
+//! every iteration. Its photon pass stores as many photons as 512 × 512 light paths leave (the
+//! ratio is measured first), so both trace the same light paths per iteration, and its initial
+//! radius is SmallVCM's (0.003 × the scene's radius) instead of chapter 6's 0.1.
 
 use cesta::render::{render_with_threads, Settings, Stop};
 use std::path::Path;
 use std::time::Duration;
 
-/// (scene, SmallVCM iterations/s for pt, lt, bdpt, vcm) from ../shared/reference-scenes.md.
-const SCENES: [(&str, [f64; 4]); 5] = [
-    ("cornell-small-spheres-sun.toml", [4.59, 8.55, 2.47, 1.62]),
-    ("cornell-large-mirror-ceiling.toml", [4.48, 4.52, 1.68, 1.10]),
-    ("cornell-small-spheres-point.toml", [4.86, 6.93, 2.29, 1.23]),
-    ("cornell-small-spheres-background.toml", [3.92, 11.3, 2.82, 1.95]),
-    ("cornell-large-glass-point.toml", [5.58, 6.40, 2.24, 1.18]),
+/// (scene, SmallVCM iterations/s for pt, lt, ppm, bpm, bdpt, vcm) from ../shared/reference-scenes.md.
+const SCENES: [(&str, [f64; 6]); 5] = [
+    ("cornell-small-spheres-sun.toml", [4.59, 8.55, 4.89, 2.10, 2.47, 1.62]),
+    ("cornell-large-mirror-ceiling.toml", [4.48, 4.52, 3.35, 1.58, 1.68, 1.10]),
+    ("cornell-small-spheres-point.toml", [4.86, 6.93, 4.24, 1.82, 2.29, 1.23]),
+    ("cornell-small-spheres-background.toml", [3.92, 11.3, 6.15, 2.42, 2.82, 1.95]),
+    ("cornell-large-glass-point.toml", [5.58, 6.40, 4.08, 1.71, 2.24, 1.18]),
 ];
-const ALGOS: [&str; 4] = ["pt", "lt", "bdpt", "vcm"];
+/// (name printed, algorithm, kd-tree search, index into the SmallVCM figures).
+const ALGOS: [(&str, &str, bool, usize); 8] = [
+    ("pt", "pt", false, 0),
+    ("lt", "lt", false, 1),
+    ("ppm", "ppm", false, 2),
+    ("bpm", "bpm", false, 3),
+    ("bpm-kd", "bpm", true, 3),
+    ("bdpt", "bdpt", false, 4),
+    ("vcm", "vcm", false, 5),
+    ("vcm-kd", "vcm", true, 5),
+];
+
+/// Photons stored per light path in `scene` (for `ppm`'s photon count).
+fn photons_per_path(scene: &cesta::scene::Scene) -> f64 {
+    use cesta::chapters::photons::{trace_map, MapKind, PhotonSettings};
+    let s = PhotonSettings { global: 100_000, caustic: 0, max_length: 9, seed: 1, iteration: 0 };
+    let map = trace_map(scene, &s, MapKind::Global, s.global);
+    map.photons.len() as f64 / map.emitted.max(1) as f64
+}
 
 fn main() {
     let filter: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with('-')).collect();
     let seconds: f64 = std::env::var("CESTA_BENCH_SECONDS").ok().and_then(|s| s.parse().ok()).unwrap_or(6.0);
-    println!("{:40} {:>5} {:>10} {:>10} {:>8}", "scene", "algo", "iter/s", "SmallVCM", "ratio");
+    println!("{:40} {:>6} {:>10} {:>10} {:>8}", "scene", "algo", "iter/s", "SmallVCM", "ratio");
     let mut ratios = Vec::new();
     for (name, svcm) in SCENES {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name);
         let scene = cesta::load::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        for (algo, reference) in ALGOS.into_iter().zip(svcm) {
-            if !filter.is_empty() && !filter.iter().any(|f| f == algo) {
+        for (label, algo, kd_tree, column) in ALGOS {
+            if !filter.is_empty() && !filter.iter().any(|f| f == label) {
                 continue;
             }
-            let settings = Settings { max_length: 10, seed: 1, ..Settings::default() };
+            let reference = svcm[column];
+            let mut settings = Settings { max_length: 10, seed: 1, ..Settings::default() };
+            settings.photons.kd_tree = kd_tree;
+            if algo == "ppm" {
+                let paths = u64::from(scene.camera.width * scene.camera.height);
+                settings.photons.global = (photons_per_path(&scene) * paths as f64).round() as u64;
+                // SmallVCM's radius for all its merging methods: 0.003 × the scene's radius.
+                settings.photons.max_radius = settings.photons.merge_radius;
+            }
             let a = (cesta::chapters::find(algo).unwrap().new)(&scene, &settings);
             // One warm-up iteration, then a timed run of whole iterations.
             let _ = render_with_threads(&scene, a.as_ref(), &settings, Stop::Iterations(1), 2, false, None);
             let (_, stats) = render_with_threads(&scene, a.as_ref(), &settings, Stop::Time(Duration::from_secs_f64(seconds)), 2, false, None);
             let ips = stats.iterations as f64 / stats.seconds;
             ratios.push(ips / reference);
-            println!("{:40} {:>5} {:>10.2} {:>10.2} {:>7.2}×", name, algo, ips, reference, ips / reference);
+            println!("{:40} {:>6} {:>10.2} {:>10.2} {:>7.2}×", name, label, ips, reference, ips / reference);
         }
     }
     if !ratios.is_empty() {

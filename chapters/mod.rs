@@ -19,6 +19,7 @@ chapters! {
     "06-radiance-estimate/estimate.rs" => estimate,
     "07-final-gathering/pm.rs" => pm,
     "08-progressive-photon-mapping/ppm.rs" => ppm,
+    "09-robust-photon-mapping/bpm.rs" => bpm,
     "10-vcm/vcm.rs" => vcm,
 }
 

@@ -1,4 +1,4 @@
-//! The command line: `render`, `techniques`, `compare`, `info`, `algorithms`.
+//! The command line: `render`, `techniques`, `montage`, `compare`, `info`, `algorithms`.
 
 use crate::chapters;
 use crate::film::{compare, Image};
@@ -29,6 +29,27 @@ pub enum Command {
     /// (s, t) with s + t = k + 1, unweighted and MIS-weighted, scaled by 2^(k−1), in one labelled
     /// PNG; each technique image is also written on its own (linear EXR or PFM).
     Techniques(TechniquesArgs),
+    /// Render one scene with several algorithms (at equal time or equal iterations) and put the
+    /// images side by side in one labelled PNG, each with its iterations, time and, given a
+    /// reference, its RMSE; every image is also written on its own (linear EXR).
+    Montage(MontageArgs),
+    /// Run time against error: each scene with each algorithm against the clock, the error against
+    /// a reference at 1, 2, 4, 8 … seconds; writes a CSV, an error-against-time plot, an
+    /// equal-time montage and a relative-efficiency map per scene, and prints convergence rates.
+    Bench(BenchArgs),
+    /// Render (or find in the cache) the reference image of a scene, as `cesta bench` uses it.
+    Reference(ReferenceArgs),
+    /// The stress suite for numerical stability: scales 1e-4 … 1e4, the white furnace, extreme
+    /// indices of refraction, degenerate input, tiny and huge radii, sampling at the poles; prints
+    /// a table of pass/fail with the numbers (exit code 1 if a case fails).
+    Stress {
+        /// Algorithms, comma-separated (default: all).
+        #[arg(long, value_delimiter = ',')]
+        algos: Vec<String>,
+        /// Iterations per render (32 × 32 pixels).
+        #[arg(long, default_value_t = 16)]
+        spp: u32,
+    },
     /// Compare two images (PNG, EXR or PFM): RMSE, relative MSE, per-channel means.
     Compare {
         /// The image to measure.
@@ -109,12 +130,18 @@ pub struct RenderArgs {
     /// pm-direct: show the caustic map (of --caustic-photons) instead of the global map.
     #[arg(long)]
     pub caustic_map: bool,
-    /// vcm: initial merging radius, as a fraction of the scene's bounding-sphere radius.
+    /// vcm, bpm: initial merging radius, as a fraction of the scene's bounding-sphere radius.
     #[arg(long, default_value_t = 0.003)]
     pub merge_radius: f32,
-    /// vcm: search light vertices with the kd-tree instead of the (faster) hash grid.
+    /// vcm, bpm: search light vertices with the kd-tree instead of the (faster) hash grid.
     #[arg(long)]
     pub kd_tree: bool,
+    /// vcm: without the connection techniques (then it is chapter 9's bpm).
+    #[arg(long)]
+    pub no_connections: bool,
+    /// vcm: without vertex merging (then it is chapter 3's bdpt).
+    #[arg(long, conflicts_with = "no_connections")]
+    pub no_merging: bool,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
@@ -155,6 +182,107 @@ pub struct TechniquesArgs {
     #[arg(long, default_value = "exr")]
     pub format: String,
     /// No progress output.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct MontageArgs {
+    /// The scene file (TOML).
+    pub scene: PathBuf,
+    /// The algorithms, comma-separated, in the order shown (see `cesta algorithms`).
+    #[arg(long, value_delimiter = ',', default_value = "pt,bdpt,ppm,vcm")]
+    pub algos: Vec<String>,
+    /// Seconds per algorithm (equal time; whole iterations, at least one).
+    #[arg(long, conflicts_with = "spp")]
+    pub time: Option<f64>,
+    /// Iterations per algorithm instead (equal samples). Default 16 unless --time is given.
+    #[arg(long)]
+    pub spp: Option<u32>,
+    /// A reference image (EXR or PFM, the scene's resolution) to measure each image against.
+    #[arg(long)]
+    pub reference: Option<PathBuf>,
+    /// Override the scene's resolution, as WIDTHxHEIGHT.
+    #[arg(long)]
+    pub resolution: Option<String>,
+    /// Tiles per row (default: all in one row).
+    #[arg(long)]
+    pub columns: Option<u32>,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Worker threads (0 = all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// The figure (.png); the single images go to the folder of the same name without the
+    /// extension, as <algo>.exr.
+    #[arg(long, default_value = "montage.png")]
+    pub out: PathBuf,
+    /// No progress output.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// The five glossy reference variants of ../shared/reference-scenes.md.
+pub const REFERENCE_SCENES: &str = "scenes/cornell-small-spheres-sun.toml,scenes/cornell-large-mirror-ceiling.toml,scenes/cornell-small-spheres-point.toml,scenes/cornell-small-spheres-background.toml,scenes/cornell-large-glass-point.toml";
+
+#[derive(clap::Args, Debug)]
+pub struct BenchArgs {
+    /// Scene files, comma-separated (default: the five glossy reference variants).
+    #[arg(long, value_delimiter = ',', default_value = REFERENCE_SCENES)]
+    pub scenes: Vec<PathBuf>,
+    /// Algorithms, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "pt,lt,bdpt,ppm,bpm,vcm")]
+    pub algos: Vec<String>,
+    /// Seconds per algorithm and scene.
+    #[arg(long, default_value_t = 16.0)]
+    pub time: f64,
+    /// Seconds for each reference not yet in the cache.
+    #[arg(long, default_value_t = 300.0)]
+    pub reference_time: f64,
+    /// The two algorithms of the relative-efficiency map, as A,B (default: bdpt,vcm if both run,
+    /// else the first two).
+    #[arg(long, value_delimiter = ',')]
+    pub efficiency: Vec<String>,
+    /// Override the scenes' resolution, as WIDTHxHEIGHT.
+    #[arg(long)]
+    pub resolution: Option<String>,
+    /// Folder of cached references.
+    #[arg(long, default_value = ".cesta-cache/references")]
+    pub cache: PathBuf,
+    /// Output folder.
+    #[arg(long, default_value = "bench-out")]
+    pub out: PathBuf,
+    /// Worker threads (0 = all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct ReferenceArgs {
+    /// The scene file (TOML).
+    pub scene: PathBuf,
+    /// Seconds of rendering, if the reference is not in the cache yet.
+    #[arg(long, default_value_t = 300.0)]
+    pub time: f64,
+    /// The algorithm (default: bdpt where it samples every path, else vcm).
+    #[arg(long)]
+    pub algo: Option<String>,
+    /// Override the scene's resolution, as WIDTHxHEIGHT.
+    #[arg(long)]
+    pub resolution: Option<String>,
+    /// Folder of cached references.
+    #[arg(long, default_value = ".cesta-cache/references")]
+    pub cache: PathBuf,
+    /// Also copy the reference here (.png, .exr or .pfm).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Worker threads (0 = all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
     #[arg(long, short)]
     pub quiet: bool,
 }
@@ -207,6 +335,27 @@ pub fn run(cli: Cli) -> i32 {
     match cli.command {
         Command::Render(args) => render_cmd(args),
         Command::Techniques(args) => techniques_cmd(args),
+        Command::Montage(args) => montage_cmd(args),
+        Command::Bench(args) => bench_cmd(args),
+        Command::Reference(args) => reference_cmd(args),
+        Command::Stress { algos, spp } => {
+            let mut entries = Vec::new();
+            for name in &algos {
+                match chapters::find(name.trim()) {
+                    Some(e) => entries.push(e),
+                    None => {
+                        eprintln!("error: --algos: unknown algorithm `{name}`");
+                        return EXIT_BAD_INPUT;
+                    }
+                }
+            }
+            if entries.is_empty() {
+                entries = chapters::ALGORITHMS.iter().collect();
+            }
+            let outcomes = crate::stress::all(&entries, spp.max(1));
+            print!("{}", crate::stress::table(&outcomes));
+            i32::from(outcomes.iter().any(|o| !o.passed))
+        }
         Command::Compare { a, b } => {
             let load_img = |p: &Path| Image::load(p);
             match (load_img(&a), load_img(&b)) {
@@ -321,6 +470,8 @@ fn render_cmd(args: RenderArgs) -> i32 {
         show_caustic_map: args.caustic_map,
         merge_radius: args.merge_radius,
         kd_tree: args.kd_tree,
+        connections: !args.no_connections,
+        merging: !args.no_merging,
         ..Default::default()
     };
     let settings = Settings { max_length, heuristic: args.mis, seed: args.seed, light_paths: args.light_paths.unwrap_or(0), technique, photons };
@@ -469,4 +620,315 @@ fn techniques_cmd(args: TechniquesArgs) -> i32 {
             1
         }
     }
+}
+
+fn montage_cmd(args: MontageArgs) -> i32 {
+    let mut entries = Vec::new();
+    for name in &args.algos {
+        let Some(entry) = chapters::find(name.trim()) else {
+            let names: Vec<&str> = chapters::ALGORITHMS.iter().map(|a| a.name).collect();
+            eprintln!("error: --algos: unknown algorithm `{name}`; valid: {}", names.join(", "));
+            return EXIT_BAD_INPUT;
+        };
+        entries.push(entry);
+    }
+    if entries.is_empty() {
+        eprintln!("error: --algos: give at least one algorithm");
+        return EXIT_BAD_INPUT;
+    }
+    let stop = match (args.spp, args.time) {
+        (Some(n), _) => Stop::Iterations(n.max(1)),
+        (None, Some(t)) if t > 0.0 && t.is_finite() => Stop::Time(Duration::from_secs_f64(t)),
+        (None, Some(_)) => {
+            eprintln!("error: --time must be a positive number of seconds");
+            return EXIT_BAD_INPUT;
+        }
+        (None, None) => Stop::Iterations(16),
+    };
+    if args.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() != Some("png") {
+        eprintln!("error: --out {}: the figure is a .png", args.out.display());
+        return EXIT_BAD_INPUT;
+    }
+    let scene = match load_scene(&args.scene, args.resolution.as_deref()) {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
+    let reference = match &args.reference {
+        None => None,
+        Some(p) => match Image::load(p) {
+            Ok(r) if r.width == scene.camera.width && r.height == scene.camera.height => Some(r),
+            Ok(r) => {
+                eprintln!("error: --reference {}: {}×{}, but the render is {}×{}", p.display(), r.width, r.height, scene.camera.width, scene.camera.height);
+                return EXIT_BAD_INPUT;
+            }
+            Err(e) => {
+                eprintln!("error: --reference: {e}");
+                return EXIT_BAD_INPUT;
+            }
+        },
+    };
+    let dir = args.out.with_extension("");
+    if let Err(e) = std::fs::create_dir_all(&dir) {
+        eprintln!("error: cannot create {}: {e}", dir.display());
+        return 1;
+    }
+    let scene_name = args.scene.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    let budget = match stop {
+        Stop::Time(t) => format!("{:.0} s each", t.as_secs_f64()),
+        Stop::Iterations(n) => format!("{n} iterations each"),
+    };
+    let scene_max = scene.max_length.unwrap_or(10);
+    let mut tiles = Vec::new();
+    for entry in &entries {
+        let settings = Settings { max_length: scene_max, seed: args.seed, ..Settings::default() };
+        let algo = (entry.new)(&scene, &settings);
+        let (film, stats) = render_with_threads(&scene, algo.as_ref(), &settings, stop, args.threads, false, None);
+        let image = film.image();
+        let file = dir.join(format!("{}.exr", entry.name));
+        if let Err(e) = image.save(&file) {
+            eprintln!("error: cannot write {e}");
+            return 1;
+        }
+        let mut caption = vec![entry.name.to_string(), format!("{} it, {:.1} s", stats.iterations, stats.seconds)];
+        let error = reference.as_ref().and_then(|r| compare(&image, r).ok());
+        if let Some(c) = &error {
+            caption.push(format!("RMSE {:.4}", c.rmse));
+        }
+        if !args.quiet {
+            let e = error.map_or_else(String::new, |c| format!(", RMSE {:.5}, relative MSE {:.5}", c.rmse, c.rel_mse));
+            eprintln!("{}: {} iterations in {:.2} s{e}: {}", entry.name, stats.iterations, stats.seconds, file.display());
+        }
+        tiles.push((image, caption));
+    }
+    let canvas = montage_canvas(&format!("{scene_name}: {budget}"), &tiles, args.columns.unwrap_or(entries.len() as u32));
+    match canvas.image.save(&args.out) {
+        Ok(()) => {
+            eprintln!("wrote {} and the single images in {}", args.out.display(), dir.display());
+            0
+        }
+        Err(e) => {
+            eprintln!("error: cannot write {e}");
+            1
+        }
+    }
+}
+
+/// Tiles side by side (`columns` a row) under a title, each with its caption lines below it.
+fn montage_canvas(title: &str, tiles: &[(Image, Vec<String>)], columns: u32) -> Canvas {
+    let (w, h) = tiles.first().map_or((1, 1), |(i, _)| (i.width, i.height));
+    let columns = columns.clamp(1, tiles.len().max(1) as u32);
+    let rows = (tiles.len() as u32).div_ceil(columns);
+    let size = if w >= 256 { 2 } else { 1 };
+    let (gap, line) = (4, 10 * size);
+    let lines = tiles.iter().map(|(_, c)| c.len() as u32).max().unwrap_or(0);
+    let title_h = line + gap;
+    let caption_h = lines * line + gap;
+    let mut canvas = Canvas::new(columns * (w + gap), title_h + rows * (h + caption_h + gap), Vec3::splat(0.02));
+    canvas.label(0, 0, title, size);
+    for (i, (image, caption)) in tiles.iter().enumerate() {
+        let (col, row) = (i as u32 % columns, i as u32 / columns);
+        let (x, y) = (col * (w + gap), title_h + row * (h + caption_h + gap));
+        canvas.blit(image, x, y, 1.0);
+        for (k, text) in caption.iter().enumerate() {
+            canvas.label(x, y + h + k as u32 * line, text, size);
+        }
+    }
+    canvas
+}
+
+/// The reference algorithm's entry for a scene, or the one asked for.
+fn reference_entry(scene: &Scene, algo: Option<&str>) -> Result<&'static crate::render::AlgorithmEntry, String> {
+    let name = algo.unwrap_or_else(|| crate::bench::reference_algorithm(&scene.info));
+    chapters::find(name).ok_or_else(|| format!("unknown algorithm `{name}`"))
+}
+
+fn reference_cmd(args: ReferenceArgs) -> i32 {
+    use crate::bench::{reference, ReferenceSource};
+    if !(args.time > 0.0 && args.time.is_finite()) {
+        eprintln!("error: --time must be a positive number of seconds");
+        return EXIT_BAD_INPUT;
+    }
+    let scene = match load_scene(&args.scene, args.resolution.as_deref()) {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
+    let entry = match reference_entry(&scene, args.algo.as_deref()) {
+        Ok(e) => e,
+        Err(e) => {
+            eprintln!("error: --algo: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    match reference(&args.scene, &scene, entry, args.time, args.threads, &args.cache, args.quiet) {
+        Ok((image, source)) => {
+            match source {
+                ReferenceSource::Analytic => println!("analytic: the scene gives every pixel's value"),
+                ReferenceSource::Cached(p) => println!("cached: {}", p.display()),
+                ReferenceSource::Rendered(p) => println!("rendered: {}", p.display()),
+            }
+            if let Some(out) = &args.out {
+                if let Err(e) = image.save(out) {
+                    eprintln!("error: cannot write {e}");
+                    return 1;
+                }
+                eprintln!("wrote {}", out.display());
+            }
+            0
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            1
+        }
+    }
+}
+
+fn bench_cmd(args: BenchArgs) -> i32 {
+    use crate::bench::{efficiency_figure, log_log_slope, reference, relative_efficiency, run_against_clock};
+    use crate::plot::{log_log_chart, Series};
+    use std::fmt::Write as _;
+    if !(args.time > 0.0 && args.time.is_finite() && args.reference_time > 0.0 && args.reference_time.is_finite()) {
+        eprintln!("error: --time and --reference-time must be positive numbers of seconds");
+        return EXIT_BAD_INPUT;
+    }
+    let mut entries = Vec::new();
+    for name in &args.algos {
+        let Some(entry) = chapters::find(name.trim()) else {
+            let names: Vec<&str> = chapters::ALGORITHMS.iter().map(|a| a.name).collect();
+            eprintln!("error: --algos: unknown algorithm `{name}`; valid: {}", names.join(", "));
+            return EXIT_BAD_INPUT;
+        };
+        entries.push(entry);
+    }
+    let names: Vec<&str> = entries.iter().map(|e| e.name).collect();
+    let pair: Option<(usize, usize)> = if args.efficiency.is_empty() {
+        match (names.iter().position(|n| *n == "bdpt"), names.iter().position(|n| *n == "vcm")) {
+            (Some(a), Some(b)) => Some((b, a)),
+            _ => (names.len() >= 2).then_some((0, 1)),
+        }
+    } else {
+        let find = |n: &String| names.iter().position(|m| m == n);
+        match args.efficiency.as_slice() {
+            [a, b] => match (find(a), find(b)) {
+                (Some(a), Some(b)) => Some((a, b)),
+                _ => {
+                    eprintln!("error: --efficiency {}: both must be among --algos", args.efficiency.join(","));
+                    return EXIT_BAD_INPUT;
+                }
+            },
+            _ => {
+                eprintln!("error: --efficiency: give two algorithms, as A,B");
+                return EXIT_BAD_INPUT;
+            }
+        }
+    };
+    // Load every scene first, so a bad file fails before any rendering.
+    let mut scenes = Vec::new();
+    for path in &args.scenes {
+        match load_scene(path, args.resolution.as_deref()) {
+            Ok(s) => scenes.push((path.clone(), s)),
+            Err(code) => return code,
+        }
+    }
+    if let Err(e) = std::fs::create_dir_all(&args.out) {
+        eprintln!("error: cannot create {}: {e}", args.out.display());
+        return 1;
+    }
+    let mut csv = String::from("scene,algorithm,seconds,iterations,rmse,rel_mse,iterations_per_s,mrays_per_s,peak_mb\n");
+    println!("{:38} {:>6} {:>6} {:>8} {:>8} {:>8} {:>9} {:>9} {:>6}", "scene", "algo", "iter", "iter/s", "Mrays/s", "peak MB", "RMSE", "rel MSE", "slope");
+    for (path, scene) in &scenes {
+        let stem = path.file_stem().map_or_else(|| "scene".into(), |s| s.to_string_lossy().into_owned());
+        let entry = match reference_entry(scene, None) {
+            Ok(e) => e,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return 1;
+            }
+        };
+        let (reference_image, _) = match reference(path, scene, entry, args.reference_time, args.threads, &args.cache, args.quiet) {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("error: reference of {}: {e}", path.display());
+                return 1;
+            }
+        };
+        let dir = args.out.join(&stem);
+        if let Err(e) = std::fs::create_dir_all(&dir) {
+            eprintln!("error: cannot create {}: {e}", dir.display());
+            return 1;
+        }
+        let mut runs = Vec::new();
+        for entry in &entries {
+            let settings = Settings { max_length: scene.max_length.unwrap_or(10), seed: args.seed, ..Settings::default() };
+            let run = run_against_clock(scene, entry, &settings, args.time, args.threads, &reference_image);
+            let points: Vec<(f64, f64)> = run.checkpoints.iter().map(|c| (c.seconds, c.rmse)).collect();
+            let slope = log_log_slope(&points);
+            let peak = run.peak_mb.unwrap_or(f64::NAN);
+            let (ips, mrays) = (f64::from(run.iterations) / run.seconds, run.rays as f64 / run.seconds / 1e6);
+            for c in &run.checkpoints {
+                let _ = writeln!(csv, "{stem},{},{:.3},{},{:.6},{:.6},{ips:.4},{mrays:.3},{peak:.1}", run.algo, c.seconds, c.iterations, c.rmse, c.rel_mse);
+            }
+            let last = run.checkpoints.last().copied();
+            println!(
+                "{:38} {:>6} {:>6} {:>8.2} {:>8.2} {:>8.1} {:>9.5} {:>9.5} {:>6}",
+                stem,
+                run.algo,
+                run.iterations,
+                ips,
+                mrays,
+                peak,
+                last.map_or(f64::NAN, |c| c.rmse),
+                last.map_or(f64::NAN, |c| c.rel_mse),
+                slope.map_or_else(|| "-".into(), |s| format!("{s:+.2}"))
+            );
+            if let Err(e) = run.image.save(&dir.join(format!("{}.exr", run.algo))) {
+                eprintln!("error: cannot write {e}");
+                return 1;
+            }
+            runs.push(run);
+        }
+        // The error-against-time plot.
+        let series: Vec<Series> = runs
+            .iter()
+            .map(|r| {
+                let points: Vec<(f64, f64)> = r.checkpoints.iter().map(|c| (c.seconds, c.rmse)).collect();
+                let slope = log_log_slope(&points).map_or_else(String::new, |s| format!(" (slope {s:+.2})"));
+                Series { name: format!("{}{slope}", r.algo), points }
+            })
+            .collect();
+        if let Some(p) = log_log_chart(&format!("{stem}: RMSE against time"), "seconds", "RMSE", &series) {
+            if let Err(e) = p.save(&args.out.join(format!("{stem}-error.png"))) {
+                eprintln!("error: cannot write {e}");
+                return 1;
+            }
+        }
+        let tiles: Vec<(Image, Vec<String>)> = runs
+            .iter()
+            .map(|r| {
+                let rmse = r.checkpoints.last().map_or(f64::NAN, |c| c.rmse);
+                (r.image.clone(), vec![r.algo.to_string(), format!("{} it, {:.0} s", r.iterations, r.seconds), format!("RMSE {rmse:.4}")])
+            })
+            .collect();
+        let canvas = montage_canvas(&format!("{stem}: {:.0} s each", args.time), &tiles, tiles.len().min(3) as u32);
+        if let Err(e) = canvas.image.save(&args.out.join(format!("{stem}-montage.png"))) {
+            eprintln!("error: cannot write {e}");
+            return 1;
+        }
+        if let Some((a, b)) = pair {
+            let (ra, rb) = (&runs[a], &runs[b]);
+            let ratio = relative_efficiency(&ra.image, ra.seconds, &rb.image, rb.seconds, &reference_image, 4);
+            if let Some(p) = efficiency_figure(&ratio, scene.camera.width, scene.camera.height, ra.algo, rb.algo) {
+                if let Err(e) = p.save(&args.out.join(format!("{stem}-efficiency-{}-vs-{}.png", ra.algo, rb.algo))) {
+                    eprintln!("error: cannot write {e}");
+                    return 1;
+                }
+            }
+        }
+    }
+    let csv_path = args.out.join("bench.csv");
+    if let Err(e) = crate::film::write_atomically(&csv_path, |tmp| std::fs::write(tmp, &csv).map_err(|e| e.to_string())) {
+        eprintln!("error: cannot write {e}");
+        return 1;
+    }
+    eprintln!("wrote {} and the plots, montages and efficiency maps in {}", csv_path.display(), args.out.display());
+    0
 }

@@ -104,7 +104,13 @@ impl Image {
 
     /// Writes by extension (`png`, `exr`, `pfm`).
     pub fn save(&self, path: &Path) -> Result<(), String> {
+        write_atomically(path, |tmp| self.save_as(tmp, path))
+    }
+
+    /// Writes to `tmp` in the format of `path`'s extension.
+    fn save_as(&self, tmp: &Path, path: &Path) -> Result<(), String> {
         let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).unwrap_or_default();
+        let path = tmp;
         match ext.as_str() {
             "png" => {
                 let mut buf = Vec::with_capacity(self.pixels.len() * 3);
@@ -126,6 +132,7 @@ impl Image {
     }
 
     fn save_pfm(&self, path: &Path) -> Result<(), String> {
+        // (called with the temporary path of `write_atomically`)
         let mut out = Vec::with_capacity(self.pixels.len() * 12 + 32);
         write!(out, "PF\n{} {}\n-1.0\n", self.width, self.height).map_err(|e| e.to_string())?;
         for y in (0..self.height).rev() {
@@ -228,4 +235,24 @@ pub fn compare(a: &Image, b: &Image) -> Result<Comparison, String> {
     }
     let n = (a.pixels.len() * 3).max(1) as f64;
     Ok(Comparison { rmse: (se / n).sqrt(), rel_mse: rel / n, mean_a: a.mean(), mean_b: b.mean() })
+}
+
+/// Writes a file atomically: `write(tmp)` writes a temporary file beside `path` (same folder, same
+/// extension, so format detection by extension still works), which is then renamed over `path`.
+/// An interrupted or failed write never leaves a partial file under `path`.
+///
+/// # Errors
+/// The error of `write`, or of the rename, naming `path`.
+pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), String> {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let ext = path.extension().map(|e| e.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.partial-{}.{ext}", std::process::id()));
+    if let Err(e) = write(&tmp) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e.replace(&tmp.display().to_string(), &path.display().to_string()));
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        format!("{}: {e}", path.display())
+    })
 }

@@ -7,6 +7,7 @@
 // how bad values are caught at the boundaries (scene input, sampled densities, projections).
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod bench;
 pub mod bsdf;
 pub mod bvh;
 pub mod camera;
@@ -17,10 +18,12 @@ pub mod geometry;
 pub mod light;
 pub mod load;
 pub mod math;
+pub mod plot;
 pub mod render;
 pub mod rng;
 pub mod sampling;
 pub mod scene;
+pub mod stress;
 
 #[path = "../chapters/mod.rs"]
 pub mod chapters;

@@ -12,6 +12,7 @@
 //!
 //! [render]
 //! max_length = 10              # path segments, counting the one from the camera
+//! analytic = [1, 1, 1]         # optional: the exact value of every pixel (furnace scenes)
 //!
 //! [materials.white]
 //! type = "diffuse"             # diffuse | phong | mirror | dielectric
@@ -101,6 +102,7 @@ struct CameraDesc {
 #[serde(deny_unknown_fields)]
 struct RenderDesc {
     max_length: Option<u32>,
+    analytic: Option<V3>,
 }
 
 fn one() -> V3 {
@@ -419,6 +421,12 @@ fn build(d: &Doc, desc: FileDesc) -> Result<Scene, SceneError> {
             return Err(d.error(&[key("render"), key("max_length")], "the maximum path length must be at least 1"));
         }
         b.max_length = Some(l);
+    }
+    if let Some(a) = desc.render.analytic {
+        if a.iter().any(|c| *c < 0.0) {
+            return Err(d.error(&[key("render"), key("analytic")], format!("the exact pixel value must not be negative, got {a:?}")));
+        }
+        b.analytic = Some(Vec3::from(a));
     }
 
     // Materials.

@@ -63,11 +63,15 @@ pub struct PhotonOptions {
     /// Vertex merging searches with chapter 5's kd-tree instead of its hash grid (the faster one,
     /// the default: `cargo bench --bench reference -- vcm` with and without). Default off.
     pub kd_tree: bool,
+    /// `vcm`: the connection techniques on (off: chapter 9's estimator). Default on.
+    pub connections: bool,
+    /// `vcm`: the merging technique on (off: BDPT's estimator). Default on.
+    pub merging: bool,
 }
 
 impl Default for PhotonOptions {
     fn default() -> Self {
-        PhotonOptions { global: 200_000, caustic: 50_000, k: 50, min_photons: 5, max_radius: 0.1, cone: None, gather_rays: 64, precompute: false, show_caustic_map: false, merge_radius: 0.003, kd_tree: false }
+        PhotonOptions { global: 200_000, caustic: 50_000, k: 50, min_photons: 5, max_radius: 0.1, cone: None, gather_rays: 64, precompute: false, show_caustic_map: false, merge_radius: 0.003, kd_tree: false, connections: true, merging: true }
     }
 }
 
@@ -268,6 +272,20 @@ pub fn render(
     progress: bool,
     interrupt: Option<&AtomicBool>,
 ) -> (Film, RenderStats) {
+    render_observed(scene, algorithm, settings, stop, progress, interrupt, &mut |_, _| {})
+}
+
+/// [`render`], calling `observe(film, elapsed)` after every iteration (for error-against-time
+/// measurements; the time `observe` takes is left out of `elapsed` and of the stop condition).
+pub fn render_observed(
+    scene: &Scene,
+    algorithm: &dyn Algorithm,
+    settings: &Settings,
+    stop: Stop,
+    progress: bool,
+    interrupt: Option<&AtomicBool>,
+    observe: &mut (dyn FnMut(&Film, Duration) + Send),
+) -> (Film, RenderStats) {
     let (w, h) = (scene.camera.width, scene.camera.height);
     let mut film = Film::new(w, h);
     let mut frame = Frame::new(w, h);
@@ -286,11 +304,14 @@ pub fn render(
         indicatif::ProgressBar::hidden()
     };
     let mut interrupted = false;
+    // Time spent in `observe`, not counted.
+    let mut paused = Duration::ZERO;
+    let elapsed = |paused: Duration| start.elapsed().saturating_sub(paused);
     loop {
         let done = film.iterations;
         let finished = match stop {
             Stop::Iterations(n) => done >= n,
-            Stop::Time(t) => done > 0 && start.elapsed() >= t,
+            Stop::Time(t) => done > 0 && elapsed(paused) >= t,
         };
         if finished {
             break;
@@ -306,10 +327,13 @@ pub fn render(
         } else {
             film.add(&frame);
         }
+        let observing = Instant::now();
+        observe(&film, elapsed(paused));
+        paused += observing.elapsed();
         match stop {
             Stop::Iterations(_) => bar.set_position(film.iterations as u64),
             Stop::Time(_) => {
-                bar.set_position(start.elapsed().as_secs());
+                bar.set_position(elapsed(paused).as_secs());
                 bar.set_message(format!("{} iterations", film.iterations));
             }
         }
@@ -318,7 +342,7 @@ pub fn render(
     flush_rays();
     let stats = RenderStats {
         iterations: film.iterations,
-        seconds: start.elapsed().as_secs_f64(),
+        seconds: elapsed(paused).as_secs_f64(),
         rays: RAYS.load(Ordering::Relaxed),
         rejected: film.rejected,
         interrupted,
@@ -336,8 +360,23 @@ pub fn render_with_threads(
     progress: bool,
     interrupt: Option<&AtomicBool>,
 ) -> (Film, RenderStats) {
+    render_observed_with_threads(scene, algorithm, settings, stop, threads, progress, interrupt, &mut |_, _| {})
+}
+
+/// [`render_observed`] with a private pool of `threads` threads (0 = all cores).
+#[allow(clippy::too_many_arguments)]
+pub fn render_observed_with_threads(
+    scene: &Scene,
+    algorithm: &dyn Algorithm,
+    settings: &Settings,
+    stop: Stop,
+    threads: usize,
+    progress: bool,
+    interrupt: Option<&AtomicBool>,
+    observe: &mut (dyn FnMut(&Film, Duration) + Send),
+) -> (Film, RenderStats) {
     match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
-        Ok(pool) => pool.install(|| render(scene, algorithm, settings, stop, progress, interrupt)),
-        Err(_) => render(scene, algorithm, settings, stop, progress, interrupt),
+        Ok(pool) => pool.install(|| render_observed(scene, algorithm, settings, stop, progress, interrupt, observe)),
+        Err(_) => render_observed(scene, algorithm, settings, stop, progress, interrupt, observe),
     }
 }

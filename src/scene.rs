@@ -184,6 +184,9 @@ pub struct Scene {
     pub info: SceneInfo,
     /// Default maximum path length from the scene file.
     pub max_length: Option<u32>,
+    /// The exact value of every pixel, where the scene file gives one (furnace scenes): references
+    /// and benchmarks use it instead of a rendered reference.
+    pub analytic: Option<Vec3>,
     prims: Vec<Primitive>,
     /// Unit geometric normal of each triangle (zero for spheres), computed once.
     geometric_normals: Vec<Vec3>,
@@ -201,6 +204,7 @@ pub struct SceneBuilder {
     pub normals: Vec<[Vec3; 3]>,
     pub lights: Vec<Light>,
     pub max_length: Option<u32>,
+    pub analytic: Option<Vec3>,
 }
 
 impl SceneBuilder {
@@ -292,6 +296,7 @@ impl SceneBuilder {
             bound_radius,
             info,
             max_length: self.max_length,
+            analytic: self.analytic,
             prims,
             normals: self.normals,
             bvh,

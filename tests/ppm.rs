@@ -73,3 +73,25 @@ fn ppm_error_falls_with_iterations() {
     assert!(errors[0] > errors[1] && errors[1] > errors[2], "{errors:?}");
     assert!(errors[2] < 0.5 * errors[0], "{errors:?}");
 }
+
+#[test]
+fn ppm_error_falls_with_iterations_on_the_default_box() {
+    // The default box, with its mirror and glass spheres and their caustics. The reference is
+    // BDPT's (unbiased; with an area light it samples the caustics); two 1024-iteration references
+    // differ by about 0.0015 in these block means, well below the errors measured. PPM's floor here
+    // is its single camera pass: the sphere silhouettes stay aliased (one measurement point per
+    // pixel), which no photon pass removes, so the error falls more slowly than without spheres.
+    let scene = shipped("cornell-box.toml", Some((64, 64)));
+    let reference = render(&scene, "bdpt", 1024, 1, 10, 0);
+    let photons = PhotonOptions { global: 20_000, ..PhotonOptions::default() };
+    let settings = Settings { seed: 4, photons, ..Settings::default() };
+    let algo = (cesta::chapters::find("ppm").unwrap().new)(&scene, &settings);
+    let mut errors = Vec::new();
+    for n in [2u32, 16, 128] {
+        let (film, _) = render_with_threads(&scene, algo.as_ref(), &settings, Stop::Iterations(n), 0, false, None);
+        errors.push(block_rmse_unlit(&film.image(), &reference, 8));
+    }
+    eprintln!("ppm on the default box, block RMSE after 2, 16, 128 iterations: {errors:?}");
+    assert!(errors[0] > errors[1] && errors[1] > errors[2], "{errors:?}");
+    assert!(errors[2] < 0.7 * errors[0], "{errors:?}");
+}

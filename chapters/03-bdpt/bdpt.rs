@@ -317,7 +317,7 @@ pub fn trace_light_subpath<'a>(
 /// survival probability `q` (as in chapters 1–2; it is part of both densities), and updates the MIS
 /// sums and the throughput. Returns the next ray, or `None` where the subpath ends.
 #[allow(clippy::too_many_arguments)]
-fn extend(ctx: &MisContext, bsdf: &Bsdf, hit: &Intersection, q: f32, mode: Mode, rng: &mut Rng, mis: &mut SubpathMis, beta: &mut Vec3) -> Option<Ray> {
+pub fn extend(ctx: &MisContext, bsdf: &Bsdf, hit: &Intersection, q: f32, mode: Mode, rng: &mut Rng, mis: &mut SubpathMis, beta: &mut Vec3) -> Option<Ray> {
     let bs = bsdf.sample(rng.uniform(), rng.uniform2(), mode)?;
     if q < 1.0 && rng.uniform() >= q {
         return None;
@@ -342,12 +342,16 @@ fn wanted(settings: &Settings, s: u32, t: u32) -> Option<bool> {
 
 pub struct Bdpt {
     hittable_lights: bool,
+    /// The connection techniques on (the default). Off, only the `extra` techniques of the camera
+    /// subpath remain (VCM's merges: chapter 9's estimator), plus the emitters that a purely
+    /// specular camera subpath reaches, which nothing else samples (weight 1).
+    pub connections: bool,
 }
 
 impl Bdpt {
     #[must_use]
     pub fn new(scene: &Scene) -> Self {
-        Bdpt { hittable_lights: scene.info.has_hittable_lights() }
+        Bdpt { hittable_lights: scene.info.has_hittable_lights(), connections: true }
     }
 
     /// One pixel sample: the light subpath (splatting its t = 1 connections), then the camera subpath
@@ -383,6 +387,9 @@ impl Bdpt {
         if need_light_path {
             let origin = trace_light_subpath(scene, ctx, light_segments, light_rng, |v| {
                 light_vertices.push(*v);
+                if !self.connections {
+                    return;
+                }
                 let Some(weighted) = wants(v.length + 1, 1) else { return };
                 let Some(pr) = camera.project(v.hit.p) else { return };
                 let e = v.bsdf.eval(pr.to_camera, Mode::Importance);
@@ -399,7 +406,7 @@ impl Bdpt {
                 }
             });
             // (1, 1): the light's own surface point seen by the pinhole.
-            if let (Some(o), Some(weighted)) = (origin, wants(1, 1)) {
+            if let (Some(o), Some(weighted), true) = (origin, wants(1, 1), self.connections) {
                 self.splat_light_seen(scene, ctx, &o, weighted, splats);
             }
         }
@@ -438,6 +445,11 @@ impl Bdpt {
         let mut beta = Vec3::ONE;
         let mut prev = camera.position;
         let mut l = Vec3::ZERO;
+        // All vertices so far specular (for `connections` off).
+        let mut specular = true;
+        // The weight of an s = 0 path with MIS weight `w`: without connections 1 for a purely
+        // specular camera subpath, 0 for any other (the `extra` techniques sample those).
+        let emitter_weight = |w: f32, specular: bool| if self.connections { w } else if specular { 1.0 } else { 0.0 };
         for j in 1..=camera_segments {
             // z_j, the camera subpath's (j+1)-th vertex: t = j + 1.
             let t = j + 1;
@@ -452,7 +464,7 @@ impl Bdpt {
                         let (pa, pw) = light.pdf_le(Vec3::ZERO, -ray.d, scene.bound_radius);
                         ctx.weight_emitter_hit(&mis, pick * direct_pdf(light), pick * pa * pw)
                     };
-                    l += beta * light.emitted(Vec3::ZERO, ray.d) * weight(w, weighted);
+                    l += beta * light.emitted(Vec3::ZERO, ray.d) * weight(emitter_weight(w, specular), weighted);
                 }
                 break;
             };
@@ -467,7 +479,7 @@ impl Bdpt {
                         let pick = scene.light_pmf(li);
                         let (pa, pw) = light.pdf_le(hit.ng, hit.wo, scene.bound_radius);
                         let w = ctx.weight_emitter_hit(&mis, pick * direct_pdf(light), pick * pa * pw);
-                        l += beta * le * weight(w, weighted);
+                        l += beta * le * weight(emitter_weight(w, specular), weighted);
                     }
                 }
             }
@@ -481,7 +493,7 @@ impl Bdpt {
             if q <= 0.0 {
                 break;
             }
-            if !bsdf.is_delta() {
+            if !bsdf.is_delta() && self.connections {
                 // s = 1: next-event estimation, a path of j + 1 segments. The random numbers are drawn
                 // whether or not the technique is wanted, so the subpath stays the same.
                 if !scene.light_distribution.is_empty() {
@@ -503,6 +515,7 @@ impl Bdpt {
             }
             if !bsdf.is_delta() {
                 l += beta * extra(&hit, &bsdf, &mis, j, q);
+                specular = false;
             }
             if j == camera_segments {
                 break; // `--technique`: z_{t−1} reached

@@ -1,0 +1,262 @@
+//! # Chapter 9 — robust photon mapping: merge everywhere, weight by MIS (`--algo bpm`)
+//!
+//! What it adds: an answer to the question chapters 7 and 8 leave open — *at which camera vertex
+//! should the photon map be read?* Final gathering (chapter 7) reads it one diffuse bounce after
+//! the first diffuse vertex and follows glossy surfaces by a heuristic; progressive photon mapping
+//! (chapter 8) reads it at the first non-specular vertex. On a glossy surface both are wrong in
+//! one direction: read there, a sharp lobe sees the photons' blur; traced through, a wide lobe
+//! is noisy. Vorba & Křivánek (2011, "Bidirectional photon mapping", CESCG; Vorba's thesis 2011)
+//! read it at *every* non-specular camera vertex z_1, z_2, … and combine the estimates by multiple
+//! importance sampling, as BDPT combines its connections (chapter 3).
+//!
+//! Seen as sampling a whole path, a merge at camera vertex z_j joins a camera subpath z_0 … z_j to
+//! a light subpath y_0 … y_i whose last vertex landed within r of z_j. Its density is the two
+//! subpaths' densities times the probability that y_i lands in the disc, ≈ π r² p(y_i) (Georgiev et
+//! al. 2012, §4: the "vertex merging" technique). The same path has one such technique for every
+//! non-specular vertex it has, and the ratios of their densities are exactly the `d_vm` sums the
+//! subpaths of chapter 3 carry — the recursion (34)–(36) of Georgiev's "Implementing VCM" report
+//! with the connection terms switched off (`vc_weight = 0`). So this chapter needs no new MIS
+//! machinery: only the store of light vertices and the merge.
+//!
+//! One iteration:
+//! 1. trace one light subpath per pixel (chapter 3's [`trace_light_subpath`]), and keep all their
+//!    non-specular vertices — the photons, now with their MIS sums ([`LightVertices`]);
+//! 2. put them in a search structure (chapter 5's hash grid, or with `--kd-tree` its kd-tree) for
+//!    this iteration's radius r_i (chapter 8's Knaus–Zwicker schedule, r_1 = `--merge-radius` ×
+//!    the scene's radius, [`merge_radius2`]);
+//! 3. trace one camera subpath per pixel; at each non-specular vertex merge with every light vertex
+//!    within r_i ([`LightVertices::merge`], weights tech. rep. (37)–(39)). A camera subpath that
+//!    reaches an emitter through mirrors and glass only (E S* L) adds its emission with weight 1:
+//!    no merge can make such a path. Any other emitter hit is left out; the merges cover it.
+//!
+//! Chapter 10 adds BDPT's connections to exactly this (`vcm --no-connections` is this estimator,
+//! and a test checks it image for image).
+//!
+//! Run it (the chapter's figure: direct visualisation, final gathering and this, side by side):
+//! ```text
+//! cargo run --release -- render scenes/cornell-small-spheres-point.toml --algo bpm --spp 64 --out bpm.png
+//! cargo run --release -- montage scenes/cornell-small-spheres-point.toml --algos pm-direct,pm,bpm --time 20 --out glossy.png
+//! ```
+
+use crate::bsdf::{Bsdf, Mode};
+use crate::chapters::bdpt::{extend, trace_light_subpath, MisContext, PathVertex, SubpathMis};
+use crate::chapters::kdtree::{HashGrid, KdTree};
+use crate::chapters::photons::Photon;
+use crate::chapters::ppm::{radius2_schedule, ALPHA};
+use crate::film::Frame;
+use crate::geometry::Ray;
+use crate::render::{for_each_light_path, for_each_pixel_splatting, Algorithm, AlgorithmEntry, Settings, Splats};
+use crate::rng::Rng;
+use crate::scene::{Intersection, Scene};
+use glam::{Vec2, Vec3};
+use std::f32::consts::PI;
+use std::sync::Mutex;
+
+pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
+    name: "bpm",
+    chapter: "09-robust-photon-mapping",
+    summary: "bidirectional photon mapping: a merge at every camera vertex, combined by MIS",
+    new: |scene, settings| Box::new(Bpm { hittable_lights: scene.info.has_hittable_lights(), kd_tree: settings.photons.kd_tree }),
+};
+
+/// r_i² of iteration `iteration` (0-based): the Knaus–Zwicker schedule from r_1 = `--merge-radius`
+/// × the scene's bounding-sphere radius.
+#[must_use]
+pub fn merge_radius2(scene: &Scene, settings: &Settings, iteration: u32) -> f32 {
+    let r1 = settings.photons.merge_radius * scene.bound_radius;
+    radius2_schedule(r1 * r1, iteration + 1, ALPHA)
+}
+
+// ---------------------------------------------------------------------------------------------
+// The light vertices of an iteration
+// ---------------------------------------------------------------------------------------------
+
+/// A search structure over the light vertices: each stored as a photon record (chapter 4) whose
+/// flux bytes hold the vertex's index.
+enum Search {
+    Tree(KdTree),
+    Grid(HashGrid),
+}
+
+/// The light subpaths of one iteration: their non-specular vertices in path order, and a search
+/// structure over all of them for the iteration's radius.
+pub struct LightVertices<'a> {
+    pub vertices: Vec<PathVertex<'a>>,
+    /// Path `i` holds `vertices[starts[i]..starts[i + 1]]`.
+    starts: Vec<usize>,
+    search: Option<Search>,
+    /// The squared merging radius r_i².
+    pub r2: f32,
+}
+
+impl<'a> LightVertices<'a> {
+    /// Traces `paths` light subpaths in parallel, path `i` with its own random stream, by
+    /// `trace(rng, vertices, splats)`, which pushes the path's vertices (and may splat, as VCM's
+    /// t = 1 techniques do); then, if `search`, builds the search structure for radius² `r2` — the
+    /// hash grid, or with `kd_tree` chapter 5's kd-tree.
+    #[allow(clippy::too_many_arguments)]
+    pub fn trace(
+        settings: &Settings,
+        iteration: u32,
+        paths: u64,
+        frame: &mut Frame,
+        r2: f32,
+        search: bool,
+        kd_tree: bool,
+        trace: impl Fn(&mut Rng, &mut Vec<PathVertex<'a>>, &mut Splats) + Sync,
+    ) -> Self {
+        let traced: Mutex<Vec<(u64, Vec<PathVertex<'a>>)>> = Mutex::new(Vec::with_capacity(paths as usize));
+        for_each_light_path(settings, iteration, paths, frame, |i, rng, splats| {
+            let mut v = Vec::new();
+            trace(rng, &mut v, splats);
+            traced.lock().unwrap_or_else(|e| e.into_inner()).push((i, v));
+        });
+        // The threads finish paths in any order; sorting makes the store the same for every count.
+        let mut traced = traced.into_inner().unwrap_or_else(|e| e.into_inner());
+        traced.sort_unstable_by_key(|(i, _)| *i);
+        let mut starts = Vec::with_capacity(traced.len() + 1);
+        let mut vertices = Vec::new();
+        for (_, v) in traced {
+            starts.push(vertices.len());
+            vertices.extend(v);
+        }
+        starts.push(vertices.len());
+        let search = search.then(|| {
+            let records: Vec<Photon> = vertices
+                .iter()
+                .enumerate()
+                .map(|(i, v)| Photon { position: v.hit.p.to_array(), dir: [0; 2], flux: (i as u32).to_le_bytes(), axis: Photon::NO_AXIS, segments: 0 })
+                .collect();
+            if kd_tree { Search::Tree(KdTree::build(records)) } else { Search::Grid(HashGrid::build(&records, r2.sqrt())) }
+        });
+        LightVertices { vertices, starts, search, r2 }
+    }
+
+    /// The stored vertices of light path `i`, in order of length.
+    #[must_use]
+    pub fn path(&self, i: usize) -> &[PathVertex<'a>] {
+        &self.vertices[self.starts[i]..self.starts[i + 1]]
+    }
+
+    /// Vertex merging at camera vertex z_j (`hit`, with `bsdf`, survival probability `q` and MIS
+    /// sums `mis`): every light vertex y_i within r of it, of any path, with i + j ≤ `max`
+    /// segments, MIS-weighted (tech. rep. (37)–(39)) and normalised by 1/(π r² N_light). Returns the
+    /// estimate without the camera subpath's throughput.
+    #[allow(clippy::too_many_arguments)]
+    #[must_use]
+    pub fn merge(&self, ctx: &MisContext, hit: &Intersection, bsdf: &Bsdf, mis: &SubpathMis, j: u32, q: f32, max: u32) -> Vec3 {
+        let Some(search) = &self.search else { return Vec3::ZERO };
+        let h = ctx.heuristic;
+        let ns = bsdf.shading_normal();
+        let mut sum = Vec3::ZERO;
+        let mut visit = |k: usize| {
+            let y = &self.vertices[k];
+            if y.length + j > max {
+                return;
+            }
+            // The light vertex's incoming direction, evaluated at the camera vertex: the photon's
+            // reflected flux f_r Φ / |cos| (the cosine is in the photon's density, not its flux).
+            let wi = y.hit.wo;
+            let cos = wi.dot(ns).abs();
+            if cos <= 0.0 {
+                return;
+            }
+            let e = bsdf.eval(wi, Mode::Radiance);
+            if e.f_cos.max_element() <= 0.0 {
+                return;
+            }
+            // tech. rep. (38): the techniques on the light side of this merge (connections, then
+            // merges at y_{i−1}, …); (39) on the camera side; (37) the weight.
+            let w_light = y.mis.d_vcm * ctx.vc_weight + y.mis.d_vm * h.mis(q * e.pdf_w);
+            let w_camera = mis.d_vcm * ctx.vc_weight + mis.d_vm * h.mis(q * e.pdf_rev_w);
+            let w = 1.0 / (w_light + 1.0 + w_camera);
+            sum += y.beta * e.f_cos * (w / cos);
+        };
+        let index = |p: &Photon| u32::from_le_bytes(p.flux) as usize;
+        match search {
+            Search::Tree(t) => t.within(hit.p, self.r2, |p, _| visit(index(p))),
+            Search::Grid(g) => g.within(hit.p, |p, _| visit(index(p))),
+        }
+        sum / (PI * self.r2 * ctx.light_paths)
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The algorithm
+// ---------------------------------------------------------------------------------------------
+
+pub struct Bpm {
+    /// The scene has emitters a ray can hit (else E S* L paths are not looked for).
+    pub hittable_lights: bool,
+    /// Search with the kd-tree instead of the hash grid.
+    pub kd_tree: bool,
+}
+
+impl Bpm {
+    /// The camera subpath of one pixel sample through `raster`, merging at every non-specular
+    /// vertex with `lights`.
+    fn camera_path(&self, scene: &Scene, settings: &Settings, ctx: &MisContext, lights: &LightVertices, raster: Vec2, rng: &mut Rng) -> Vec3 {
+        let max = settings.max_length;
+        let camera = &scene.camera;
+        let dir = camera.direction(raster);
+        let cos0 = dir.dot(camera.forward);
+        let mut mis = ctx.camera_start(camera.plane_distance * camera.plane_distance / (cos0 * cos0 * cos0));
+        let mut ray = Ray::new(camera.position, dir);
+        let (mut beta, mut prev, mut l) = (Vec3::ONE, camera.position, Vec3::ZERO);
+        // All vertices so far specular: an emitter reached now is seen by no merge.
+        let mut specular = true;
+        for j in 1..=max {
+            let Some(hit) = scene.intersect(&ray) else {
+                if let (Some(bg), true, true) = (scene.background, specular, self.hittable_lights) {
+                    l += beta * scene.lights[bg as usize].emitted(Vec3::ZERO, ray.d);
+                }
+                break;
+            };
+            ctx.arrive(&mut mis, Some((hit.p - prev).length_squared()), hit.wo.dot(hit.ng).abs());
+            if let (Some(li), true, true) = (hit.light(), specular, self.hittable_lights) {
+                l += beta * scene.lights[li as usize].emitted(hit.ng, hit.wo);
+            }
+            if j == max {
+                break;
+            }
+            let Some(bsdf) = Bsdf::new(&scene.materials[hit.material as usize], hit.ng, hit.ns, hit.wo) else {
+                break;
+            };
+            let q = bsdf.continuation();
+            if q <= 0.0 {
+                break;
+            }
+            if !bsdf.is_delta() {
+                l += beta * lights.merge(ctx, &hit, &bsdf, &mis, j, q, max);
+                specular = false;
+            }
+            let Some(next) = extend(ctx, &bsdf, &hit, q, Mode::Radiance, rng, &mut mis, &mut beta) else { break };
+            prev = hit.p;
+            ray = next;
+        }
+        l
+    }
+}
+
+impl Algorithm for Bpm {
+    fn iteration(&self, scene: &Scene, settings: &Settings, iteration: u32, frame: &mut Frame) {
+        let pixels = u64::from(frame.width * frame.height);
+        let r2 = merge_radius2(scene, settings, iteration);
+        // Merging only: η_VCM = π r² N_light (tech. rep. (20)) enters only the connection sums,
+        // which this estimator never reads; vc_weight = 0 switches the connections off.
+        let h = settings.heuristic;
+        let ctx = MisContext { heuristic: h, light_paths: pixels as f32, vm_weight: h.mis(PI * r2 * pixels as f32), vc_weight: 0.0 };
+        let max = settings.max_length;
+        let lights = LightVertices::trace(settings, iteration, pixels, frame, r2, true, self.kd_tree, |rng, v, _| {
+            trace_light_subpath(scene, &ctx, max - 1, rng, |y| v.push(*y));
+        });
+        for_each_pixel_splatting(settings, iteration, frame, || (), |px, rng, _, _| {
+            let raster = px.as_vec2() + rng.uniform2();
+            self.camera_path(scene, settings, &ctx, &lights, raster, rng)
+        });
+    }
+
+    fn notes(&self) -> Vec<String> {
+        vec!["merging radius shrinks per iteration (Knaus & Zwicker); consistent, not unbiased".into()]
+    }
+}

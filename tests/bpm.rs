@@ -1,0 +1,63 @@
+//! Chapter 9: bidirectional photon mapping is VCM without connections, image for image; it agrees
+//! with BDPT where BDPT is complete; its error falls with iterations; its MIS beats merging at the
+//! first non-specular vertex alone on a glossy scene.
+
+mod common;
+use cesta::chapters::bdpt::Bdpt;
+use cesta::chapters::vcm::Vcm;
+use cesta::render::{render_with_threads, PhotonOptions, Settings, Stop};
+use common::*;
+
+#[test]
+fn vcm_without_connections_is_bpm() {
+    for (name, kd_tree) in [("cornell-box.toml", false), ("cornell-small-spheres-point.toml", false), ("cornell-small-spheres-background.toml", true)] {
+        let scene = shipped(name, Some((24, 24)));
+        let settings = Settings { seed: 7, photons: PhotonOptions { kd_tree, merge_radius: 0.05, ..PhotonOptions::default() }, ..Settings::default() };
+        let mut bdpt = Bdpt::new(&scene);
+        bdpt.connections = false;
+        let vm = Vcm { bdpt, merge: true, kd_tree };
+        let (film, _) = render_with_threads(&scene, &vm, &settings, Stop::Iterations(3), 0, false, None);
+        let a = film.image();
+        let b = render_settings(&scene, "bpm", 3, &settings, 0);
+        let mut nonzero = 0;
+        for (i, (x, y)) in a.pixels.iter().zip(&b.pixels).enumerate() {
+            assert!((*x - *y).abs().max_element() <= 1e-5 * y.max_element() + 1e-7, "{name}: pixel {i}: {x} vs {y}");
+            nonzero += usize::from(y.max_element() > 0.0);
+        }
+        assert!(nonzero > a.pixels.len() / 2, "{name}: the images must not be empty");
+        // And the full VCM is a different estimator (the comparison above can fail).
+        let full = render_settings(&scene, "vcm", 3, &settings, 0);
+        let differ = full.pixels.iter().zip(&b.pixels).filter(|(x, y)| (**x - **y).abs().max_element() > 1e-3).count();
+        assert!(differ > a.pixels.len() / 4, "{name}: vcm and bpm should differ in most pixels, {differ} do");
+    }
+}
+
+#[test]
+fn bpm_agrees_with_bdpt_where_bdpt_is_complete() {
+    // No specular surfaces: BDPT samples every path; BPM's bias is that of its (small) radius.
+    let mut scene = scene_from(&without_spheres("cornell-box.toml"));
+    scene.camera = scene.camera.with_resolution(64, 64);
+    let runs = |algo: &str, seed: u64, spp: u32| -> Vec<Vec<f64>> { (0..12).map(|r| block_means(&render(&scene, algo, spp, seed + r, 10, 0), 16)).collect() };
+    let (a, b) = (runs("bdpt", 10, 8), runs("bpm", 50, 32));
+    let p = blockwise_welch(&a, &b, 1.0);
+    eprintln!("bdpt vs bpm: Bonferroni p = {p:.4}");
+    assert!(p > 1e-3, "bdpt and bpm disagree (p = {p})");
+    let p_biased = blockwise_welch(&a, &b, 1.05);
+    assert!(p_biased < 1e-3, "the test cannot see a 5 % bias (p = {p_biased})");
+}
+
+#[test]
+fn bpm_error_falls_with_iterations() {
+    let scene = shipped("cornell-small-spheres-point.toml", Some((48, 48)));
+    let reference = render(&scene, "vcm", 1024, 99, 10, 0);
+    let settings = Settings { seed: 3, ..Settings::default() };
+    let algo = (cesta::chapters::find("bpm").unwrap().new)(&scene, &settings);
+    let mut errors = Vec::new();
+    for n in [4u32, 32, 256] {
+        let (film, _) = render_with_threads(&scene, algo.as_ref(), &settings, Stop::Iterations(n), 0, false, None);
+        errors.push(block_rmse_unlit(&film.image(), &reference, 4));
+    }
+    eprintln!("bpm block RMSE after 4, 32, 256 iterations: {errors:?}");
+    assert!(errors[0] > errors[1] && errors[1] > errors[2], "{errors:?}");
+    assert!(errors[2] < 0.4 * errors[0], "{errors:?}");
+}
