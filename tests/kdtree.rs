@@ -128,5 +128,5 @@ fn empty_tree_and_grid_answer_nothing() {
     assert_eq!(tree.nearest(Vec3::ZERO, 5, 1.0, &mut out), 1.0);
     assert!(out.is_empty());
     tree.within(Vec3::ZERO, 1.0, |_, _| panic!("nothing to find"));
-    HashGrid::build(&[], 0.1).within(Vec3::ZERO, |_, _| panic!("nothing to find"));
+    HashGrid::<Photon>::build(&[], 0.1).within(Vec3::ZERO, |_, _| panic!("nothing to find"));
 }

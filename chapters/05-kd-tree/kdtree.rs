@@ -279,27 +279,40 @@ fn to_heap_order(photons: &mut [Photon]) {
     }
 }
 
+/// Anything with a position that a [`HashGrid`] can hold: photons here, chapter 9's light vertices.
+pub trait Located: Copy + Default {
+    fn location(&self) -> Vec3;
+}
+
+impl Located for Photon {
+    #[inline]
+    fn location(&self) -> Vec3 {
+        self.position()
+    }
+}
+
 /// A spatial hash grid for fixed-radius queries (Teschner et al. 2003; SmallVCM's `HashGrid`):
-/// cells of side 2r, hashed into a table as long as the photon count; each cell's photons stored
-/// contiguously (a counting sort). A query within r of x needs only the 2 × 2 × 2 cells around x.
+/// cells of side 2r, hashed into a table as long as the item count; each cell's items stored
+/// contiguously (a counting sort), so a query reads them in order. A query within r of x needs
+/// only the 2 × 2 × 2 cells around x. Generic over what it stores (photons by default).
 #[derive(Clone, Debug, Default)]
-pub struct HashGrid {
-    photons: Vec<Photon>,
-    /// `starts[h] .. starts[h + 1]`: the photons of hash bucket h.
+pub struct HashGrid<T = Photon> {
+    photons: Vec<T>,
+    /// `starts[h] .. starts[h + 1]`: the items of hash bucket h.
     starts: Vec<u32>,
     origin: Vec3,
     inv_cell: f32,
     radius2: f32,
 }
 
-impl HashGrid {
+impl<T: Located> HashGrid<T> {
     /// A grid for queries of radius `radius`.
     #[must_use]
-    pub fn build(photons: &[Photon], radius: f32) -> Self {
+    pub fn build(photons: &[T], radius: f32) -> Self {
         let buckets = photons.len().max(1);
-        let origin = photons.iter().fold(Vec3::splat(f32::INFINITY), |lo, p| lo.min(p.position()));
+        let origin = photons.iter().fold(Vec3::splat(f32::INFINITY), |lo, p| lo.min(p.location()));
         let mut g = HashGrid { photons: Vec::new(), starts: vec![0; buckets + 1], origin, inv_cell: 1.0 / (2.0 * radius), radius2: radius * radius };
-        let cells: Vec<u32> = photons.iter().map(|p| g.bucket(g.cell(p.position()))).collect();
+        let cells: Vec<u32> = photons.iter().map(|p| g.bucket(g.cell(p.location()))).collect();
         for &c in &cells {
             g.starts[c as usize + 1] += 1;
         }
@@ -307,7 +320,7 @@ impl HashGrid {
             g.starts[i + 1] += g.starts[i];
         }
         let mut fill = g.starts.clone();
-        g.photons = vec![Photon::default(); photons.len()];
+        g.photons = vec![T::default(); photons.len()];
         for (p, &c) in photons.iter().zip(&cells) {
             g.photons[fill[c as usize] as usize] = *p;
             fill[c as usize] += 1;
@@ -320,13 +333,28 @@ impl HashGrid {
         [c.x as i32, c.y as i32, c.z as i32]
     }
 
+    /// The bucket of cell `c`: its Morton code (the bits of x, y and z interleaved) modulo the
+    /// table size. Unlike the usual multiplicative hash (Teschner et al. 2003, SmallVCM), it keeps
+    /// neighbouring cells in neighbouring buckets, so the eight cells of a query, and the queries
+    /// of neighbouring pixels, mostly fall on memory already in the cache; cells far apart still
+    /// spread over the whole table.
     fn bucket(&self, c: [i32; 3]) -> u32 {
-        let h = (c[0] as u32).wrapping_mul(73_856_093) ^ (c[1] as u32).wrapping_mul(19_349_663) ^ (c[2] as u32).wrapping_mul(83_492_791);
-        h % (self.starts.len() as u32 - 1)
+        // Spreads the low 21 bits of v to every third bit.
+        fn spread(v: i32) -> u64 {
+            let mut x = u64::from(v as u32) & 0x1f_ffff;
+            x = (x | x << 32) & 0x1f_0000_0000_ffff;
+            x = (x | x << 16) & 0x1f_0000_ff00_00ff;
+            x = (x | x << 8) & 0x100f_00f0_0f00_f00f;
+            x = (x | x << 4) & 0x10c3_0c30_c30c_30c3;
+            x = (x | x << 2) & 0x1249_2492_4924_9249;
+            x
+        }
+        let morton = spread(c[0]) | spread(c[1]) << 1 | spread(c[2]) << 2;
+        (morton % (self.starts.len() as u64 - 1)) as u32
     }
 
-    /// Calls `f(photon, squared distance)` for every photon within the grid's radius of `x`.
-    pub fn within<F: FnMut(&Photon, f32)>(&self, x: Vec3, mut f: F) {
+    /// Calls `f(item, squared distance)` for every item within the grid's radius of `x`.
+    pub fn within<F: FnMut(&T, f32)>(&self, x: Vec3, mut f: F) {
         if self.photons.is_empty() {
             return;
         }
@@ -351,7 +379,7 @@ impl HashGrid {
             }
             seen[n] = b;
             for p in &self.photons[self.starts[b as usize] as usize..self.starts[b as usize + 1] as usize] {
-                let d2 = (p.position() - x).length_squared();
+                let d2 = (p.location() - x).length_squared();
                 if d2 < self.radius2 {
                     f(p, d2);
                 }
@@ -359,9 +387,9 @@ impl HashGrid {
         }
     }
 
-    /// Bytes of memory per photon.
+    /// Bytes of memory per item.
     #[must_use]
     pub fn bytes_per_photon(&self) -> f64 {
-        (self.photons.capacity() * std::mem::size_of::<Photon>() + self.starts.capacity() * 4) as f64 / self.photons.len().max(1) as f64
+        (self.photons.capacity() * std::mem::size_of::<T>() + self.starts.capacity() * 4) as f64 / self.photons.len().max(1) as f64
     }
 }

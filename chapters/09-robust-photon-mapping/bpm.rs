@@ -40,7 +40,7 @@
 
 use crate::bsdf::{Bsdf, Mode};
 use crate::chapters::bdpt::{extend, trace_light_subpath, MisContext, PathVertex, SubpathMis};
-use crate::chapters::kdtree::{HashGrid, KdTree};
+use crate::chapters::kdtree::{HashGrid, KdTree, Located};
 use crate::chapters::photons::Photon;
 use crate::chapters::ppm::{radius2_schedule, ALPHA};
 use crate::film::Frame;
@@ -71,11 +71,38 @@ pub fn merge_radius2(scene: &Scene, settings: &Settings, iteration: u32) -> f32 
 // The light vertices of an iteration
 // ---------------------------------------------------------------------------------------------
 
-/// A search structure over the light vertices: each stored as a photon record (chapter 4) whose
-/// flux bytes hold the vertex's index.
+/// What a merge reads of a light vertex, 48 bytes: the hash grid stores these themselves, in
+/// cell order, so a query reads its candidates from consecutive memory rather than each from the
+/// path store.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct MergeVertex {
+    pub position: Vec3,
+    /// Direction toward the previous vertex of the light subpath.
+    pub wo: Vec3,
+    pub beta: Vec3,
+    pub d_vcm: f32,
+    pub d_vm: f32,
+    pub length: u32,
+}
+
+impl MergeVertex {
+    fn of(v: &PathVertex) -> Self {
+        MergeVertex { position: v.hit.p, wo: v.hit.wo, beta: v.beta, d_vcm: v.mis.d_vcm, d_vm: v.mis.d_vm, length: v.length }
+    }
+}
+
+impl Located for MergeVertex {
+    #[inline]
+    fn location(&self) -> Vec3 {
+        self.position
+    }
+}
+
+/// A search structure over the light vertices: the hash grid holds [`MergeVertex`] records; the
+/// kd-tree holds photon records (chapter 4) whose flux bytes give the vertex's index.
 enum Search {
     Tree(KdTree),
-    Grid(HashGrid),
+    Grid(HashGrid<MergeVertex>),
 }
 
 /// The light subpaths of one iteration: their non-specular vertices in path order, and a search
@@ -122,12 +149,17 @@ impl<'a> LightVertices<'a> {
         }
         starts.push(vertices.len());
         let search = search.then(|| {
-            let records: Vec<Photon> = vertices
-                .iter()
-                .enumerate()
-                .map(|(i, v)| Photon { position: v.hit.p.to_array(), dir: [0; 2], flux: (i as u32).to_le_bytes(), axis: Photon::NO_AXIS, segments: 0 })
-                .collect();
-            if kd_tree { Search::Tree(KdTree::build(records)) } else { Search::Grid(HashGrid::build(&records, r2.sqrt())) }
+            if kd_tree {
+                let records: Vec<Photon> = vertices
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| Photon { position: v.hit.p.to_array(), dir: [0; 2], flux: (i as u32).to_le_bytes(), axis: Photon::NO_AXIS, segments: 0 })
+                    .collect();
+                Search::Tree(KdTree::build(records))
+            } else {
+                let records: Vec<MergeVertex> = vertices.iter().map(MergeVertex::of).collect();
+                Search::Grid(HashGrid::build(&records, r2.sqrt()))
+            }
         });
         LightVertices { vertices, starts, search, r2 }
     }
@@ -149,14 +181,13 @@ impl<'a> LightVertices<'a> {
         let h = ctx.heuristic;
         let ns = bsdf.shading_normal();
         let mut sum = Vec3::ZERO;
-        let mut visit = |k: usize| {
-            let y = &self.vertices[k];
+        let mut visit = |y: &MergeVertex| {
             if y.length + j > max {
                 return;
             }
             // The light vertex's incoming direction, evaluated at the camera vertex: the photon's
             // reflected flux f_r Φ / |cos| (the cosine is in the photon's density, not its flux).
-            let wi = y.hit.wo;
+            let wi = y.wo;
             let cos = wi.dot(ns).abs();
             if cos <= 0.0 {
                 return;
@@ -167,15 +198,14 @@ impl<'a> LightVertices<'a> {
             }
             // tech. rep. (38): the techniques on the light side of this merge (connections, then
             // merges at y_{i−1}, …); (39) on the camera side; (37) the weight.
-            let w_light = y.mis.d_vcm * ctx.vc_weight + y.mis.d_vm * h.mis(q * e.pdf_w);
+            let w_light = y.d_vcm * ctx.vc_weight + y.d_vm * h.mis(q * e.pdf_w);
             let w_camera = mis.d_vcm * ctx.vc_weight + mis.d_vm * h.mis(q * e.pdf_rev_w);
             let w = 1.0 / (w_light + 1.0 + w_camera);
             sum += y.beta * e.f_cos * (w / cos);
         };
-        let index = |p: &Photon| u32::from_le_bytes(p.flux) as usize;
         match search {
-            Search::Tree(t) => t.within(hit.p, self.r2, |p, _| visit(index(p))),
-            Search::Grid(g) => g.within(hit.p, |p, _| visit(index(p))),
+            Search::Tree(t) => t.within(hit.p, self.r2, |p, _| visit(&MergeVertex::of(&self.vertices[u32::from_le_bytes(p.flux) as usize]))),
+            Search::Grid(g) => g.within(hit.p, |y, _| visit(y)),
         }
         sum / (PI * self.r2 * ctx.light_paths)
     }
