@@ -3,6 +3,10 @@
 //! paths as pixels for light tracing), fixed seed. Prints iterations per second and the ratio to
 //! SmallVCM's figures measured on this machine kind (../shared/reference-scenes.md).
 //!
+//! The last column is the peak heap memory of the measurement (the scene included), in MB;
+//! SmallVCM's peak resident size on these scenes is 16–19 MB for PT/LT and 68–256 MB for its photon
+//! methods.
+//!
 //! Run: `cargo bench --bench reference` (all), or `cargo bench --bench reference -- pt` to filter
 //! by algorithm name; `CESTA_BENCH_SECONDS=N` sets the time per measurement (default 6).
 //!
@@ -16,6 +20,10 @@
 //! radius is SmallVCM's (0.003 × the scene's radius) instead of chapter 6's 0.1.
 
 use cesta::render::{render_with_threads, Settings, Stop};
+
+/// Counts heap use for the peak-memory column.
+#[global_allocator]
+static ALLOCATOR: cesta::bench::CountingAllocator = cesta::bench::CountingAllocator;
 use std::path::Path;
 use std::time::Duration;
 
@@ -50,7 +58,7 @@ fn photons_per_path(scene: &cesta::scene::Scene) -> f64 {
 fn main() {
     let filter: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with('-')).collect();
     let seconds: f64 = std::env::var("CESTA_BENCH_SECONDS").ok().and_then(|s| s.parse().ok()).unwrap_or(6.0);
-    println!("{:40} {:>6} {:>10} {:>10} {:>8}", "scene", "algo", "iter/s", "SmallVCM", "ratio");
+    println!("{:40} {:>8} {:>10} {:>10} {:>8} {:>8}", "scene", "algo", "iter/s", "SmallVCM", "ratio", "peak MB");
     let mut ratios = Vec::new();
     for (name, svcm) in SCENES {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name);
@@ -70,11 +78,13 @@ fn main() {
             }
             let a = (cesta::chapters::find(algo).unwrap().new)(&scene, &settings);
             // One warm-up iteration, then a timed run of whole iterations.
+            cesta::bench::reset_peak_memory();
             let _ = render_with_threads(&scene, a.as_ref(), &settings, Stop::Iterations(1), 2, false, None);
             let (_, stats) = render_with_threads(&scene, a.as_ref(), &settings, Stop::Time(Duration::from_secs_f64(seconds)), 2, false, None);
             let ips = stats.iterations as f64 / stats.seconds;
             ratios.push(ips / reference);
-            println!("{:40} {:>6} {:>10.2} {:>10.2} {:>7.2}×", name, label, ips, reference, ips / reference);
+            let peak = cesta::bench::peak_memory_mb().unwrap_or(f64::NAN);
+            println!("{:40} {:>8} {:>10.2} {:>10.2} {:>7.2}× {:>8.0}", name, label, ips, reference, ips / reference, peak);
         }
     }
     if !ratios.is_empty() {

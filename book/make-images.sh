@@ -20,3 +20,7 @@ cargo run --release -- render scenes/cornell-box.toml --algo pm-direct --spp 4 -
 cargo run --release -- render scenes/cornell-box.toml --algo ppm --spp 32 --out book/src/images/ch08-ppm.png
 cargo run --release -- render scenes/pool-caustic.toml --algo vcm --spp 64 --merge-radius 0.01 --out book/src/images/pool-vcm.png
 cargo run --release -- render scenes/cornell-large-glass-point.toml --algo vcm --spp 64 --out book/src/images/quiz1-vcm.png
+cargo run --release -- reference scenes/cornell-small-spheres-point.toml --algo vcm --time 420 --out ref-point.exr
+cargo run --release -- montage scenes/cornell-small-spheres-point.toml --algos pm-direct,pm,bpm --time 20 --reference ref-point.exr --out book/src/images/ch09-glossy.png
+cargo run --release -- montage scenes/cornell-small-spheres-point.toml --algos pt,bdpt,ppm,vcm --time 20 --columns 2 --reference ref-point.exr --out book/src/images/ch10-equal-time.png
+cargo run --release -- bench --scenes scenes/cornell-small-spheres-sun.toml,scenes/cornell-large-mirror-ceiling.toml,scenes/cornell-small-spheres-point.toml,scenes/cornell-small-spheres-background.toml,scenes/cornell-large-glass-point.toml,scenes/pool-caustic.toml --algos pt,lt,bdpt,ppm,bpm,vcm --time 10 --reference-time 120 --resolution 256x256 --out book/src/images/bench

@@ -15,7 +15,9 @@ use crate::film::{compare, write_atomically, Image};
 use crate::render::{render_observed_with_threads, AlgorithmEntry, Settings, Stop};
 use crate::scene::{Scene, SceneInfo};
 use glam::Vec3;
+use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 
 /// The error of one algorithm at one moment of its render.
@@ -36,23 +38,76 @@ pub struct Run {
     pub seconds: f64,
     pub iterations: u32,
     pub rays: u64,
-    /// Peak resident memory of the process during the run, in MB (Linux; `None` elsewhere).
+    /// Peak heap memory during the run, in MB (`None` without [`CountingAllocator`]).
     pub peak_mb: Option<f64>,
 }
 
-/// Resets the kernel's peak-RSS counter of this process (Linux ≥ 4.0), so the next reading is the
-/// peak of what follows.
-fn reset_peak_memory() {
-    let _ = std::fs::write("/proc/self/clear_refs", "5");
+/// The system allocator, counting the bytes in use and their peak, so that a benchmark can report
+/// the peak heap memory of each run on its own (the process's peak resident size only grows). The
+/// `cesta` binary installs it (`src/main.rs`); two relaxed atomic additions per allocation.
+pub struct CountingAllocator;
+
+static HEAP_NOW: AtomicUsize = AtomicUsize::new(0);
+static HEAP_PEAK: AtomicUsize = AtomicUsize::new(0);
+static COUNTING: AtomicBool = AtomicBool::new(false);
+
+fn grew(bytes: usize) {
+    let now = HEAP_NOW.fetch_add(bytes, Ordering::Relaxed) + bytes;
+    HEAP_PEAK.fetch_max(now, Ordering::Relaxed);
 }
 
-/// Peak resident memory since the last reset, in MB.
+// SAFETY: every call is forwarded to the system allocator unchanged; only counters are updated.
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        COUNTING.store(true, Ordering::Relaxed);
+        // SAFETY: the caller's contract for `alloc` is passed on.
+        let p = unsafe { System.alloc(layout) };
+        if !p.is_null() {
+            grew(layout.size());
+        }
+        p
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: the caller's contract for `dealloc` is passed on.
+        unsafe { System.dealloc(ptr, layout) };
+        HEAP_NOW.fetch_sub(layout.size(), Ordering::Relaxed);
+    }
+
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        COUNTING.store(true, Ordering::Relaxed);
+        // SAFETY: the caller's contract for `alloc_zeroed` is passed on.
+        let p = unsafe { System.alloc_zeroed(layout) };
+        if !p.is_null() {
+            grew(layout.size());
+        }
+        p
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        // SAFETY: the caller's contract for `realloc` is passed on.
+        let p = unsafe { System.realloc(ptr, layout, new_size) };
+        if !p.is_null() {
+            if new_size >= layout.size() {
+                grew(new_size - layout.size());
+            } else {
+                HEAP_NOW.fetch_sub(layout.size() - new_size, Ordering::Relaxed);
+            }
+        }
+        p
+    }
+}
+
+/// Starts a new peak: from now on, the peak is measured from the heap in use now.
+pub fn reset_peak_memory() {
+    HEAP_PEAK.store(HEAP_NOW.load(Ordering::Relaxed), Ordering::Relaxed);
+}
+
+/// Peak heap memory since the last reset, in MB (`None` unless [`CountingAllocator`] is the
+/// global allocator).
 #[must_use]
 pub fn peak_memory_mb() -> Option<f64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
-    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb / 1024.0)
+    COUNTING.load(Ordering::Relaxed).then(|| HEAP_PEAK.load(Ordering::Relaxed) as f64 / (1024.0 * 1024.0))
 }
 
 /// Renders `scene` with `entry` for `seconds`, measuring the error against `reference` after the

@@ -142,6 +142,9 @@ pub struct RenderArgs {
     /// vcm: without vertex merging (then it is chapter 3's bdpt).
     #[arg(long, conflicts_with = "no_connections")]
     pub no_merging: bool,
+    /// Print the scene's analysis and what the algorithm skips for it, and why.
+    #[arg(long)]
+    pub explain: bool,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
@@ -484,6 +487,17 @@ fn render_cmd(args: RenderArgs) -> i32 {
     if technique.is_some() && !algo.splits_techniques() {
         eprintln!("error: --technique: algorithm `{}` does not combine bidirectional techniques; use --algo bdpt", entry.name);
         return EXIT_BAD_INPUT;
+    }
+    if args.explain {
+        eprint!("{}", scene.info.report());
+        eprintln!("{} skips for this scene:", entry.name);
+        let notes = algo.notes();
+        for n in notes.iter().filter(|n| n.starts_with("skipped")) {
+            eprintln!("  {n}");
+        }
+        if !notes.iter().any(|n| n.starts_with("skipped")) {
+            eprintln!("  nothing beyond the scene-wide skips above");
+        }
     }
     for n in algo.notes() {
         eprintln!("note: {n}");

@@ -146,7 +146,8 @@ impl SceneInfo {
         }
         if !self.specular {
             s += "  photon mapping: the caustic map (no specular surfaces)\n";
-            skipped += 1;
+            s += "  vcm: vertex merging (no specular surfaces, so no S D S paths: BDPT's connections sample every path)\n";
+            skipped += 2;
         }
         if skipped == 0 {
             s += "  nothing\n";

@@ -303,7 +303,8 @@ pub fn ior_cases(entries: &[&AlgorithmEntry], spp: u32) -> Vec<Outcome> {
     out
 }
 
-/// Degenerate input: zero-area and needle triangles, coincident surfaces, a zero-power light, a
+/// Degenerate input: zero-area and needle triangles, coincident surfaces, zero-power lights (an
+/// emitting triangle and a point light), a
 /// very glossy Phong surface (exponent 10⁴), the camera inside a sphere. Only the invariants are
 /// claimed, and, in the furnace, that no passive surface returns more than the environment.
 #[must_use]
@@ -317,6 +318,8 @@ pub fn degenerate_cases(entries: &[&AlgorithmEntry], spp: u32) -> Vec<Outcome> {
         "[[objects]]\ntype = \"triangles\"\nmaterial = \"sharp\"\npositions = [[-2, -2, -0.6], [2, -2, -0.6], [2, 2, -0.6], [-2, 2, -0.6]]\nindices = [[0, 1, 2], [0, 2, 3]]\n\n",
         "[[objects]]\ntype = \"triangles\"\nmaterial = \"white\"\npositions = [[-2, -2, -0.6], [2, -2, -0.6], [2, 2, -0.6], [-2, 2, -0.6]]\nindices = [[0, 1, 2], [0, 2, 3]]\n\n",
         "[[objects]]\ntype = \"triangles\"\nmaterial = \"dark\"\nemission = [0, 0, 0]\npositions = [[-0.2, 1, 1], [0.2, 1, 1], [0, 1, 1.2]]\nindices = [[0, 1, 2]]\n\n",
+        // A point light of zero power.
+        "[[lights]]\ntype = \"point\"\nposition = [0, 0, 1.5]\nintensity = [0, 0, 0]\n\n",
     );
     for entry in entries {
         let r = scene(&furnace(1.5, mats, objs), "degenerate.toml").and_then(|sc| {
@@ -325,7 +328,7 @@ pub fn degenerate_cases(entries: &[&AlgorithmEntry], spp: u32) -> Vec<Outcome> {
             // The image has structure (the plane hides half the environment), so no z-test.
             at_most_one(&img, &format!("rejected {rej:.1e}"))
         });
-        out.push(outcome("degenerate triangles, coincident faces, Phong 1e4", entry, r));
+        out.push(outcome("degenerate triangles, coincident faces, zero-power lights, Phong 1e4", entry, r));
     }
     // The camera inside a glass sphere of index 1.5 in the furnace: radiance inside a medium of
     // index n is n² times that outside (Veach 1997, §5.2: L/η² is what is conserved), so the

@@ -15,7 +15,7 @@ fn vcm_without_connections_is_bpm() {
         let settings = Settings { seed: 7, photons: PhotonOptions { kd_tree, merge_radius: 0.05, ..PhotonOptions::default() }, ..Settings::default() };
         let mut bdpt = Bdpt::new(&scene);
         bdpt.connections = false;
-        let vm = Vcm { bdpt, merge: true, kd_tree };
+        let vm = Vcm { bdpt, merge: true, kd_tree, skipped_merging: false };
         let (film, _) = render_with_threads(&scene, &vm, &settings, Stop::Iterations(3), 0, false, None);
         let a = film.image();
         let b = render_settings(&scene, "bpm", 3, &settings, 0);

@@ -12,7 +12,7 @@ fn merging_off_is_bdpt() {
     for name in ["cornell-box.toml", "cornell-small-spheres-point.toml"] {
         let scene = shipped(name, Some((24, 24)));
         let settings = Settings { seed: 5, ..Settings::default() };
-        let vc = Vcm { bdpt: Bdpt::new(&scene), merge: false, kd_tree: false };
+        let vc = Vcm { bdpt: Bdpt::new(&scene), merge: false, kd_tree: false, skipped_merging: false };
         let (film, _) = render_with_threads(&scene, &vc, &settings, Stop::Iterations(2), 0, false, None);
         let a = film.image();
         let b = render_settings(&scene, "bdpt", 2, &settings, 0);
@@ -22,13 +22,31 @@ fn merging_off_is_bdpt() {
     }
 }
 
+/// Full VCM, merging on even where `--algo vcm` would skip it.
+fn full_vcm(scene: &cesta::scene::Scene) -> Vcm {
+    Vcm { bdpt: Bdpt::new(scene), merge: true, kd_tree: false, skipped_merging: false }
+}
+
 #[test]
 fn vcm_agrees_with_bdpt_where_bdpt_is_complete() {
-    // No specular surfaces: no S D S paths, BDPT samples everything.
+    // No specular surfaces: no S D S paths, BDPT samples everything. (This is also the test that
+    // skipping merging in such scenes, as `--algo vcm` does, leaves the image unchanged up to
+    // noise.)
     let mut scene = scene_from(&without_spheres("cornell-box.toml"));
     scene.camera = scene.camera.with_resolution(64, 64);
-    let runs = |algo: &str, seed: u64| -> Vec<Vec<f64>> { (0..12).map(|r| block_means(&render(&scene, algo, 8, seed + r, 10, 0), 8)).collect() };
-    let (a, b) = (runs("bdpt", 10), runs("vcm", 50));
+    let vcm = full_vcm(&scene);
+    let runs = |algo: Option<&str>, seed: u64| -> Vec<Vec<f64>> {
+        (0..12)
+            .map(|r| {
+                let img = match algo {
+                    Some(a) => render(&scene, a, 8, seed + r, 10, 0),
+                    None => render_with_threads(&scene, &vcm, &Settings { seed: seed + r, ..Settings::default() }, Stop::Iterations(8), 0, false, None).0.image(),
+                };
+                block_means(&img, 8)
+            })
+            .collect()
+    };
+    let (a, b) = (runs(Some("bdpt"), 10), runs(None, 50));
     let p = blockwise_welch(&a, &b, 1.0);
     eprintln!("bdpt vs vcm: Bonferroni p = {p:.4}");
     assert!(p > 1e-3, "bdpt and vcm disagree (p = {p})");
@@ -64,4 +82,14 @@ fn vcm_converges_to_a_long_vcm_render_where_bdpt_is_not_complete() {
     eprintln!("vcm block RMSE after 2, 8, 32 iterations: {errors:?}");
     assert!(errors[0] > errors[1] && errors[1] > errors[2], "{errors:?}");
     assert!(errors[2] < 0.5 * errors[0], "{errors:?}");
+}
+
+#[test]
+fn vcm_skips_merging_without_specular_surfaces() {
+    let scene = scene_from(&without_spheres("cornell-box.toml"));
+    let algo = (cesta::chapters::find("vcm").unwrap().new)(&scene, &Settings::default());
+    assert!(algo.notes().iter().any(|n| n.starts_with("skipped vertex merging")), "{:?}", algo.notes());
+    let with_spheres = shipped("cornell-box.toml", None);
+    let algo = (cesta::chapters::find("vcm").unwrap().new)(&with_spheres, &Settings::default());
+    assert!(!algo.notes().iter().any(|n| n.starts_with("skipped vertex merging")));
 }

@@ -98,19 +98,19 @@ impl Located for MergeVertex {
     }
 }
 
-/// A search structure over the light vertices: the hash grid holds [`MergeVertex`] records; the
-/// kd-tree holds photon records (chapter 4) whose flux bytes give the vertex's index.
+/// A search structure over the light vertices: the hash grid holds [`MergeVertex`] records in
+/// cell order; the kd-tree holds photon records (chapter 4) whose flux bytes index `records`.
 enum Search {
-    Tree(KdTree),
+    Tree(KdTree, Vec<MergeVertex>),
     Grid(HashGrid<MergeVertex>),
 }
 
-/// The light subpaths of one iteration: their non-specular vertices in path order, and a search
-/// structure over all of them for the iteration's radius.
+/// The light subpaths of one iteration: each path's non-specular vertices (kept only if asked:
+/// VCM connects to them, BPM does not), and a search structure over all of them for the
+/// iteration's radius.
 pub struct LightVertices<'a> {
-    pub vertices: Vec<PathVertex<'a>>,
-    /// Path `i` holds `vertices[starts[i]..starts[i + 1]]`.
-    starts: Vec<usize>,
+    /// Path `i`'s vertices, in order of length.
+    paths: Vec<Vec<PathVertex<'a>>>,
     search: Option<Search>,
     /// The squared merging radius r_i².
     pub r2: f32,
@@ -119,8 +119,8 @@ pub struct LightVertices<'a> {
 impl<'a> LightVertices<'a> {
     /// Traces `paths` light subpaths in parallel, path `i` with its own random stream, by
     /// `trace(rng, vertices, splats)`, which pushes the path's vertices (and may splat, as VCM's
-    /// t = 1 techniques do); then, if `search`, builds the search structure for radius² `r2` — the
-    /// hash grid, or with `kd_tree` chapter 5's kd-tree.
+    /// t = 1 techniques do). Keeps the vertices by path if `keep_paths`; if `search`, builds the
+    /// search structure for radius² `r2` — the hash grid, or with `kd_tree` chapter 5's kd-tree.
     #[allow(clippy::too_many_arguments)]
     pub fn trace(
         settings: &Settings,
@@ -128,46 +128,40 @@ impl<'a> LightVertices<'a> {
         paths: u64,
         frame: &mut Frame,
         r2: f32,
-        search: bool,
-        kd_tree: bool,
+        (keep_paths, search, kd_tree): (bool, bool, bool),
         trace: impl Fn(&mut Rng, &mut Vec<PathVertex<'a>>, &mut Splats) + Sync,
     ) -> Self {
         let traced: Mutex<Vec<(u64, Vec<PathVertex<'a>>)>> = Mutex::new(Vec::with_capacity(paths as usize));
         for_each_light_path(settings, iteration, paths, frame, |i, rng, splats| {
             let mut v = Vec::new();
             trace(rng, &mut v, splats);
+            v.shrink_to_fit();
             traced.lock().unwrap_or_else(|e| e.into_inner()).push((i, v));
         });
         // The threads finish paths in any order; sorting makes the store the same for every count.
         let mut traced = traced.into_inner().unwrap_or_else(|e| e.into_inner());
         traced.sort_unstable_by_key(|(i, _)| *i);
-        let mut starts = Vec::with_capacity(traced.len() + 1);
-        let mut vertices = Vec::new();
-        for (_, v) in traced {
-            starts.push(vertices.len());
-            vertices.extend(v);
-        }
-        starts.push(vertices.len());
         let search = search.then(|| {
+            let records: Vec<MergeVertex> = traced.iter().flat_map(|(_, v)| v.iter().map(MergeVertex::of)).collect();
             if kd_tree {
-                let records: Vec<Photon> = vertices
+                let photons: Vec<Photon> = records
                     .iter()
                     .enumerate()
-                    .map(|(i, v)| Photon { position: v.hit.p.to_array(), dir: [0; 2], flux: (i as u32).to_le_bytes(), axis: Photon::NO_AXIS, segments: 0 })
+                    .map(|(i, v)| Photon { position: v.position.to_array(), dir: [0; 2], flux: (i as u32).to_le_bytes(), axis: Photon::NO_AXIS, segments: 0 })
                     .collect();
-                Search::Tree(KdTree::build(records))
+                Search::Tree(KdTree::build(photons), records)
             } else {
-                let records: Vec<MergeVertex> = vertices.iter().map(MergeVertex::of).collect();
                 Search::Grid(HashGrid::build(&records, r2.sqrt()))
             }
         });
-        LightVertices { vertices, starts, search, r2 }
+        let paths = if keep_paths { traced.into_iter().map(|(_, v)| v).collect() } else { Vec::new() };
+        LightVertices { paths, search, r2 }
     }
 
-    /// The stored vertices of light path `i`, in order of length.
+    /// The stored vertices of light path `i`, in order of length (none unless kept).
     #[must_use]
     pub fn path(&self, i: usize) -> &[PathVertex<'a>] {
-        &self.vertices[self.starts[i]..self.starts[i + 1]]
+        self.paths.get(i).map_or(&[], Vec::as_slice)
     }
 
     /// Vertex merging at camera vertex z_j (`hit`, with `bsdf`, survival probability `q` and MIS
@@ -204,7 +198,7 @@ impl<'a> LightVertices<'a> {
             sum += y.beta * e.f_cos * (w / cos);
         };
         match search {
-            Search::Tree(t) => t.within(hit.p, self.r2, |p, _| visit(&MergeVertex::of(&self.vertices[u32::from_le_bytes(p.flux) as usize]))),
+            Search::Tree(t, records) => t.within(hit.p, self.r2, |p, _| visit(&records[u32::from_le_bytes(p.flux) as usize])),
             Search::Grid(g) => g.within(hit.p, |y, _| visit(y)),
         }
         sum / (PI * self.r2 * ctx.light_paths)
@@ -277,7 +271,7 @@ impl Algorithm for Bpm {
         let h = settings.heuristic;
         let ctx = MisContext { heuristic: h, light_paths: pixels as f32, vm_weight: h.mis(PI * r2 * pixels as f32), vc_weight: 0.0 };
         let max = settings.max_length;
-        let lights = LightVertices::trace(settings, iteration, pixels, frame, r2, true, self.kd_tree, |rng, v, _| {
+        let lights = LightVertices::trace(settings, iteration, pixels, frame, r2, (false, true, self.kd_tree), |rng, v, _| {
             trace_light_subpath(scene, &ctx, max - 1, rng, |y| v.push(*y));
         });
         for_each_pixel_splatting(settings, iteration, frame, || (), |px, rng, _, _| {

@@ -53,7 +53,10 @@ pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
         let o = &settings.photons;
         let mut bdpt = Bdpt::new(scene);
         bdpt.connections = o.connections;
-        Box::new(Vcm { bdpt, merge: o.merging, kd_tree: o.kd_tree })
+        // Without specular surfaces there are no S D S paths and BDPT's connections sample every
+        // path: merging would only cost time (`cesta info` says so; `--explain` prints it).
+        let merge = o.merging && (scene.info.specular || !o.connections);
+        Box::new(Vcm { bdpt, merge, kd_tree: o.kd_tree, skipped_merging: o.merging && !merge })
     },
 };
 
@@ -64,6 +67,8 @@ pub struct Vcm {
     pub merge: bool,
     /// Search the light vertices with the kd-tree instead of the hash grid.
     pub kd_tree: bool,
+    /// Merging was asked for but skipped: the scene has no specular surfaces.
+    pub skipped_merging: bool,
 }
 
 impl Algorithm for Vcm {
@@ -83,7 +88,8 @@ impl Algorithm for Vcm {
         };
 
         // 1–2. Light subpaths, one per pixel, with their t = 1 splats; their vertices searchable.
-        let lights = LightVertices::trace(settings, iteration, pixels, frame, r2, self.merge, self.kd_tree, |rng, v, splats| {
+        let keep = self.bdpt.connections;
+        let lights = LightVertices::trace(settings, iteration, pixels, frame, r2, (keep, self.merge, self.kd_tree), |rng, v, splats| {
             self.bdpt.light_subpath(scene, settings, &ctx, rng, v, splats);
         });
 
@@ -98,10 +104,13 @@ impl Algorithm for Vcm {
     }
 
     fn notes(&self) -> Vec<String> {
+        let mut notes = self.bdpt.notes();
         if self.merge {
-            vec!["merging radius shrinks per iteration (Knaus & Zwicker); consistent, not unbiased".into()]
-        } else {
-            Vec::new()
+            notes.push("merging radius shrinks per iteration (Knaus & Zwicker); consistent, not unbiased".into());
         }
+        if self.skipped_merging {
+            notes.push("skipped vertex merging: no specular surfaces, so no S D S paths, and BDPT's connections sample every path (the estimator is BDPT's)".into());
+        }
+        notes
     }
 }

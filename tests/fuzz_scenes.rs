@@ -1,0 +1,137 @@
+//! Fuzzing the scene parser with mutated scene files: thousands of mutations of every shipped
+//! scene (lines deleted, duplicated or swapped; numbers replaced by extreme, negative, non-finite
+//! or non-numeric values; bytes inserted, deleted or flipped; the file cut short). The loader must
+//! never panic; every rejection must name the file and, for errors inside the scene file, the line
+//! (and the field where the TOML parsed). Seeds are fixed, so a failure is reproducible: the
+//! message prints the mutated text.
+
+mod common;
+use cesta::load::load_str;
+use cesta::rng::Rng;
+use common::SHIPPED_SCENES;
+use std::path::{Path, PathBuf};
+
+/// Replacement values for a number: the edges of what the format accepts and beyond.
+const VALUES: [&str; 16] = ["0", "-1", "-0.0", "1e40", "-1e40", "1e-45", "nan", "inf", "-inf", "\"x\"", "[]", "[1, 2]", "true", "{}", "99999999999999999999", "0.5"];
+
+fn mutate(text: &str, rng: &mut Rng) -> String {
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let pick = |rng: &mut Rng, n: usize| ((rng.uniform() * n as f32) as usize).min(n.saturating_sub(1));
+    match pick(rng, 8) {
+        0 if !lines.is_empty() => {
+            let i = pick(rng, lines.len());
+            lines.remove(i);
+        }
+        1 if !lines.is_empty() => {
+            let i = pick(rng, lines.len());
+            let l = lines[i].clone();
+            lines.insert(i, l);
+        }
+        2 if lines.len() > 1 => {
+            let (i, j) = (pick(rng, lines.len()), pick(rng, lines.len()));
+            lines.swap(i, j);
+        }
+        3 | 4 => {
+            // Replace one number (a run of digits, dots, signs and exponents) by a value.
+            let joined = lines.join("\n");
+            let starts: Vec<usize> = joined
+                .char_indices()
+                .filter(|(i, c)| c.is_ascii_digit() && (*i == 0 || !joined.as_bytes()[i - 1].is_ascii_alphanumeric()))
+                .map(|(i, _)| i)
+                .collect();
+            if starts.is_empty() {
+                return joined;
+            }
+            let s = starts[pick(rng, starts.len())];
+            let e = joined[s..].find(|c: char| !(c.is_ascii_digit() || matches!(c, '.' | 'e' | 'E' | '-' | '+'))).map_or(joined.len(), |k| s + k);
+            return format!("{}{}{}", &joined[..s], VALUES[pick(rng, VALUES.len())], &joined[e..]);
+        }
+        5 => {
+            // A byte inserted, deleted or replaced (kept valid UTF-8 by working on ASCII only).
+            let mut bytes: Vec<u8> = lines.join("\n").into_bytes();
+            if bytes.is_empty() {
+                return String::new();
+            }
+            let i = pick(rng, bytes.len());
+            const BYTES: &[u8] = b"[]{}=,.\"'#\n -0a";
+            let b = BYTES[pick(rng, BYTES.len())];
+            match pick(rng, 3) {
+                0 => bytes.insert(i, b),
+                1 => {
+                    bytes.remove(i);
+                }
+                _ => bytes[i] = b,
+            }
+            return String::from_utf8_lossy(&bytes).into_owned();
+        }
+        6 => {
+            let joined = lines.join("\n");
+            let mut cut = pick(rng, joined.len().max(1));
+            while !joined.is_char_boundary(cut) {
+                cut -= 1;
+            }
+            return joined[..cut].to_string();
+        }
+        _ => {
+            // Change a key's name.
+            let i = pick(rng, lines.len().max(1));
+            if let Some(l) = lines.get_mut(i) {
+                if let Some(eq) = l.find('=') {
+                    *l = format!("mistyped_{}", &l[..eq].trim_start()) + &l[eq..];
+                }
+            }
+        }
+    }
+    lines.join("\n")
+}
+
+#[test]
+fn mutated_scene_files_never_panic_and_errors_name_file_and_line() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut rng = Rng::new(2026, 12);
+    let (mut rejected, mut accepted) = (0usize, 0usize);
+    for name in SHIPPED_SCENES.into_iter().chain(["furnace.toml"]) {
+        let path = dir.join(name);
+        let text = std::fs::read_to_string(&path).unwrap();
+        // The pool's meshes are large; its mutations are fewer to keep the test quick.
+        let cases = if name == "pool-caustic.toml" { 60 } else { 500 };
+        for case in 0..cases {
+            let mut mutated = mutate(&text, &mut rng);
+            if case % 3 == 0 {
+                mutated = mutate(&mutated, &mut rng);
+            }
+            let result = std::panic::catch_unwind(|| load_str(&mutated, &path));
+            let Ok(result) = result else {
+                panic!("{name}, case {case}: the loader panicked on:\n{mutated}");
+            };
+            match result {
+                Ok(_) => accepted += 1,
+                Err(e) => {
+                    rejected += 1;
+                    let shown = e.to_string();
+                    assert!(!e.message.is_empty(), "{name}, case {case}: empty message");
+                    // Errors about the scene file carry its name and a line; errors about a
+                    // mesh it names carry the mesh's path.
+                    if e.file == path {
+                        assert!(e.line.is_some(), "{name}, case {case}: no line in `{shown}` for:\n{mutated}");
+                        assert!(shown.starts_with(&path.display().to_string()), "{shown}");
+                    } else {
+                        assert!(e.file.starts_with(&dir), "{name}, case {case}: error names {}: {shown}", e.file.display());
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("{rejected} mutated files rejected with located errors, {accepted} still valid");
+    assert!(rejected > 1000, "too few rejections ({rejected}): the mutations are not testing anything");
+}
+
+/// The error for a value of the wrong type names the field (not only the line).
+#[test]
+fn a_wrong_value_names_its_field() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell-box.toml");
+    let text = std::fs::read_to_string(&path).unwrap().replacen("fov = 45.0", "fov = \"wide\"", 1);
+    assert!(text.contains("\"wide\""), "the scene's fov line changed; update the test");
+    let e = load_str(&text, &path).unwrap_err();
+    assert!(e.line.is_some() && e.field.contains("fov"), "{e}");
+}
