@@ -1,0 +1,39 @@
+//! The time that skipping saves, where the scene lets an algorithm skip work (`cesta info` lists
+//! it, `render --explain` prints it): the default box without its spheres, 512 × 512, 2 threads,
+//! fixed seed.
+//! `vcm` skips vertex merging (no specular surfaces: no S D S paths, and BDPT's connections sample
+//! every path); it is timed against a `Vcm` forced to merge. Prints seconds per iteration of each
+//! and the image means; `tests/vcm.rs` shows that the images agree up to noise.
+//!
+//! Run: `cargo bench --bench skip`.
+
+use cesta::chapters::bdpt::Bdpt;
+use cesta::chapters::vcm::Vcm;
+use cesta::render::{render_with_threads, Algorithm, Settings, Stop};
+use std::path::Path;
+
+fn without_spheres() -> String {
+    let t = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell-box.toml")).unwrap();
+    let cut = t.find("[[objects]]\ntype = \"sphere\"").unwrap_or(t.len());
+    let (objects, rest) = t.split_at(cut);
+    let lights = rest.find("[[lights]]").map_or("", |i| &rest[i..]);
+    format!("{objects}\n{lights}")
+}
+
+fn time(scene: &cesta::scene::Scene, algo: &dyn Algorithm, n: u32) -> (f64, f64) {
+    let settings = Settings { seed: 1, ..Settings::default() };
+    let _ = render_with_threads(scene, algo, &settings, Stop::Iterations(1), 2, false, None);
+    let (film, stats) = render_with_threads(scene, algo, &settings, Stop::Iterations(n), 2, false, None);
+    let m = film.image().mean();
+    (stats.seconds / f64::from(stats.iterations), f64::from(m.x + m.y + m.z) / 3.0)
+}
+
+fn main() {
+    let scene = cesta::load::load_str(&without_spheres(), &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/box.toml")).unwrap();
+    let skipping = (cesta::chapters::find("vcm").unwrap().new)(&scene, &Settings::default());
+    println!("vcm notes: {:?}", skipping.notes());
+    let merging = Vcm { bdpt: Bdpt::new(&scene), merge: true, kd_tree: false, skipped_merging: false };
+    let (t_skip, m_skip) = time(&scene, skipping.as_ref(), 8);
+    let (t_full, m_full) = time(&scene, &merging, 8);
+    println!("vcm, box without spheres: merging {t_full:.3} s/iteration (mean {m_full:.4}), skipped {t_skip:.3} s/iteration (mean {m_skip:.4}): {:.2}× faster", t_full / t_skip);
+}
