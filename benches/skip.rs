@@ -1,6 +1,9 @@
 //! The time that skipping saves, where the scene lets an algorithm skip work (`cesta info` lists
 //! it, `render --explain` prints it): the default box without its spheres, 512 × 512, 2 threads,
 //! fixed seed.
+//! Scenes of at most 4 primitives (`scenes/furnace.toml`) are intersected without the BVH; that
+//! is timed against the BVH for `pt` and `bdpt`.
+//!
 //! `vcm` skips vertex merging (no specular surfaces: no S D S paths, and BDPT's connections sample
 //! every path); it is timed against a `Vcm` forced to merge. Prints seconds per iteration of each
 //! and the image means; `tests/vcm.rs` shows that the images agree up to noise.
@@ -36,4 +39,15 @@ fn main() {
     let (t_skip, m_skip) = time(&scene, skipping.as_ref(), 8);
     let (t_full, m_full) = time(&scene, &merging, 8);
     println!("vcm, box without spheres: merging {t_full:.3} s/iteration (mean {m_full:.4}), skipped {t_skip:.3} s/iteration (mean {m_skip:.4}): {:.2}× faster", t_full / t_skip);
+
+    // Trivial scenes: the furnace's three spheres are tested directly, without the BVH.
+    let mut furnace = cesta::load::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/furnace.toml")).unwrap();
+    for algo in ["pt", "bdpt"] {
+        let a = (cesta::chapters::find(algo).unwrap().new)(&furnace, &Settings::default());
+        furnace.set_brute_force(true);
+        let (t_direct, m_direct) = time(&furnace, a.as_ref(), 32);
+        furnace.set_brute_force(false);
+        let (t_bvh, m_bvh) = time(&furnace, a.as_ref(), 32);
+        println!("{algo}, furnace (3 spheres): BVH {t_bvh:.4} s/iteration (mean {m_bvh:.4}), direct {t_direct:.4} s/iteration (mean {m_direct:.4}): {:.2}× faster", t_bvh / t_direct);
+    }
 }

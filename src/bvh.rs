@@ -41,7 +41,13 @@ pub struct Bvh {
     /// Build with median splits and collapse level by level (the fallback that bounds the depth).
     balanced: bool,
     pub order: Vec<u32>,
+    /// Test every primitive instead of traversing (scenes of at most [`BRUTE_FORCE_MAX`]
+    /// primitives, where the tree costs more than it saves).
+    pub brute_force: bool,
 }
+
+/// Scenes with this many primitives or fewer are intersected without traversal.
+pub const BRUTE_FORCE_MAX: usize = 4;
 
 const BINS: usize = 16;
 /// Leaves the SAH may keep whole when splitting does not pay (the 4-wide encoding holds up to 7).
@@ -64,7 +70,7 @@ impl Bvh {
     fn build_with(bounds: &[Aabb], balanced: bool) -> Self {
         let mut prims: Vec<BuildPrim> =
             bounds.iter().enumerate().map(|(i, b)| BuildPrim { bounds: *b, centre: b.centre(), index: i as u32 }).collect();
-        let mut bvh = Bvh { nodes: Vec::with_capacity(2 * bounds.len().max(1)), wide: Vec::new(), balanced, order: Vec::with_capacity(bounds.len()) };
+        let mut bvh = Bvh { nodes: Vec::with_capacity(2 * bounds.len().max(1)), wide: Vec::new(), balanced, order: Vec::with_capacity(bounds.len()), brute_force: bounds.len() <= BRUTE_FORCE_MAX };
         if !prims.is_empty() {
             bvh.build_rec(&mut prims);
             let (_, depth) = bvh.collapse(0);
@@ -260,6 +266,17 @@ impl Bvh {
         if self.wide.is_empty() {
             return None;
         }
+        if self.brute_force {
+            let mut t_max = ray.t_max;
+            let mut best = None;
+            for i in 0..self.order.len() {
+                if let Some(t) = leaf(i, t_max) {
+                    t_max = t;
+                    best = Some((t, i));
+                }
+            }
+            return best;
+        }
         let (o, inv) = Self::ray_lanes(ray);
         let mut t_max = ray.t_max;
         let mut best = None;
@@ -316,6 +333,9 @@ impl Bvh {
     pub fn any<F: FnMut(usize, f32) -> bool>(&self, ray: &Ray, mut leaf: F) -> bool {
         if self.wide.is_empty() {
             return false;
+        }
+        if self.brute_force {
+            return (0..self.order.len()).any(|i| leaf(i, ray.t_max));
         }
         let (o, inv) = Self::ray_lanes(ray);
         let mut stack = [0u32; STACK];

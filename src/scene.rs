@@ -149,6 +149,10 @@ impl SceneInfo {
             s += "  vcm: vertex merging (no specular surfaces, so no S D S paths: BDPT's connections sample every path)\n";
             skipped += 2;
         }
+        if self.triangles + self.spheres <= crate::bvh::BRUTE_FORCE_MAX {
+            s += &format!("  ray casting: BVH traversal ({} primitives are tested directly)\n", self.triangles + self.spheres);
+            skipped += 1;
+        }
         if skipped == 0 {
             s += "  nothing\n";
         }
@@ -306,6 +310,18 @@ impl SceneBuilder {
 }
 
 impl Scene {
+    /// Whether rays test every primitive instead of traversing the BVH (scenes of at most
+    /// `bvh::BRUTE_FORCE_MAX` primitives).
+    #[must_use]
+    pub fn brute_force(&self) -> bool {
+        self.bvh.brute_force
+    }
+
+    /// Forces (or forbids) testing every primitive; for tests and measurements.
+    pub fn set_brute_force(&mut self, on: bool) {
+        self.bvh.brute_force = on;
+    }
+
     /// The closest hit along the ray.
     #[must_use]
     pub fn intersect(&self, ray: &Ray) -> Option<Intersection> {
