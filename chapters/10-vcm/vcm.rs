@@ -13,9 +13,9 @@
 //! (tech. rep. §2):
 //! 1. trace one light subpath per pixel with chapter 3's `light_subpath`, which also splats its
 //!    t = 1 techniques, and keep all their non-specular vertices (chapter 9's [`LightVertices`]);
-//! 2. search them with chapter 5's hash grid (or with `--kd-tree` its kd-tree; the grid is about
-//!    15 % faster here: `cargo bench --bench merging`) for this iteration's radius r_i (chapter 9's
-//!    [`merge_radius2`]);
+//! 2. search them with chapter 5's hash grid (or with `--kd-tree` its kd-tree; the grid is 1.06–1.33×
+//!    faster on the reference scenes: `cargo bench --bench reference -- vcm vcm-kd`) for this
+//!    iteration's radius r_i (chapter 9's [`merge_radius2`]);
 //! 3. trace one camera subpath per pixel with chapter 3's `camera_subpath`: every technique of BDPT
 //!    with this pixel's light subpath, and, through its `extra` hook, chapter 9's merge at each
 //!    non-specular vertex ([`LightVertices::merge`], tech. rep. (37)–(39)).
