@@ -420,10 +420,66 @@ pub fn sampling_cases() -> Vec<Outcome> {
     vec![Outcome { case: "sampling at u = 0 and u → 1".into(), algo: "-".into(), passed: bad.is_empty(), detail }]
 }
 
+/// Grazing rays: inside the closed room, at scales 1e-4, 1 and 1e4 and moved far from the origin,
+/// rays in random directions and rays nearly parallel to a wall, started just off it (so they run
+/// along the wall and across its edges and the corners), must all hit a wall: a miss is light
+/// leaking through a closed mesh.
+#[must_use]
+pub fn grazing_cases() -> Vec<Outcome> {
+    use crate::geometry::Ray;
+    use crate::rng::Rng;
+    let mut out = Vec::new();
+    for (label, s, offset) in [("grazing rays, scale 1e-4", 1e-4, [0.0; 3]), ("grazing rays, scale 1", 1.0, [0.0; 3]), ("grazing rays, scale 1e4", 1e4, [0.0; 3]), ("grazing rays, moved 1e4 away", 1.0, [1e4, -2e4, 5e3])] {
+        let sc = match scene(&room(s, offset, "", ""), "room.toml") {
+            Ok(sc) => sc,
+            Err(e) => {
+                out.push(Outcome { case: label.into(), algo: "-".into(), passed: false, detail: e });
+                continue;
+            }
+        };
+        let centre = Vec3::new(offset[0] as f32, offset[1] as f32, offset[2] as f32);
+        let half = s as f32;
+        let mut rng = Rng::new(17, 3);
+        let (mut misses, n) = (0u32, 40_000u32);
+        for i in 0..n {
+            let (o, d) = if i % 2 == 0 {
+                // Anywhere inside, any direction.
+                let o = centre + (Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 1.98 - 0.99) * half;
+                (o, sample_uniform_sphere(rng.uniform2()))
+            } else {
+                // Just inside a wall, within 1e-3 rad of its plane: 1e-5 of the half-size in, or
+                // 4 float steps of the coordinates where those are coarser (far from the origin),
+                // so that the origin is inside the room as a float.
+                let axis = (rng.uniform() * 3.0) as usize % 3;
+                let side = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+                let mut p = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 1.98 - 0.99;
+                let inset = (1e-5 * half).max((centre.abs().max_element() + half) * 4.0 * f32::EPSILON);
+                p[axis] = side * (1.0 - inset / half);
+                let phi = rng.uniform() * std::f32::consts::TAU;
+                let mut d = Vec3::new(phi.cos(), phi.sin(), 0.0);
+                // Rotate the in-plane direction into the wall's plane and tilt it by up to 1e-3.
+                d = match axis {
+                    0 => Vec3::new(0.0, d.x, d.y),
+                    1 => Vec3::new(d.x, 0.0, d.y),
+                    _ => d,
+                };
+                d[axis] = (rng.uniform() * 2.0 - 1.0) * 1e-3;
+                (centre + p * half, d.normalize())
+            };
+            if sc.intersect(&Ray::new(o, d)).is_none() {
+                misses += 1;
+            }
+        }
+        out.push(Outcome { case: label.into(), algo: "-".into(), passed: misses == 0, detail: format!("{misses} of {n} rays from inside left the closed room") });
+    }
+    out
+}
+
 /// Every case for `entries`, `spp` iterations each.
 #[must_use]
 pub fn all(entries: &[&AlgorithmEntry], spp: u32) -> Vec<Outcome> {
     let mut out = sampling_cases();
+    out.extend(grazing_cases());
     out.extend(furnace_cases(entries, spp));
     out.extend(ior_cases(entries, spp));
     out.extend(scale_cases(entries, spp));
