@@ -342,16 +342,10 @@ pub fn run(cli: Cli) -> i32 {
         Command::Bench(args) => bench_cmd(args),
         Command::Reference(args) => reference_cmd(args),
         Command::Stress { algos, spp } => {
-            let mut entries = Vec::new();
-            for name in &algos {
-                match chapters::find(name.trim()) {
-                    Some(e) => entries.push(e),
-                    None => {
-                        eprintln!("error: --algos: unknown algorithm `{name}`");
-                        return EXIT_BAD_INPUT;
-                    }
-                }
-            }
+            let mut entries = match parse_algos(&algos) {
+                Ok(e) => e,
+                Err(code) => return code,
+            };
             if entries.is_empty() {
                 entries = chapters::ALGORITHMS.iter().collect();
             }
@@ -636,16 +630,26 @@ fn techniques_cmd(args: TechniquesArgs) -> i32 {
     }
 }
 
+/// The algorithms named in `--algos`; on an unknown name prints the valid ones and returns the
+/// exit code.
+fn parse_algos(names: &[String]) -> Result<Vec<&'static crate::render::AlgorithmEntry>, i32> {
+    names
+        .iter()
+        .map(|name| {
+            chapters::find(name.trim()).ok_or_else(|| {
+                let valid: Vec<&str> = chapters::ALGORITHMS.iter().map(|a| a.name).collect();
+                eprintln!("error: --algos: unknown algorithm `{name}`; valid: {}", valid.join(", "));
+                EXIT_BAD_INPUT
+            })
+        })
+        .collect()
+}
+
 fn montage_cmd(args: MontageArgs) -> i32 {
-    let mut entries = Vec::new();
-    for name in &args.algos {
-        let Some(entry) = chapters::find(name.trim()) else {
-            let names: Vec<&str> = chapters::ALGORITHMS.iter().map(|a| a.name).collect();
-            eprintln!("error: --algos: unknown algorithm `{name}`; valid: {}", names.join(", "));
-            return EXIT_BAD_INPUT;
-        };
-        entries.push(entry);
-    }
+    let entries = match parse_algos(&args.algos) {
+        Ok(e) => e,
+        Err(code) => return code,
+    };
     if entries.is_empty() {
         eprintln!("error: --algos: give at least one algorithm");
         return EXIT_BAD_INPUT;
@@ -804,15 +808,10 @@ fn bench_cmd(args: BenchArgs) -> i32 {
         eprintln!("error: --time and --reference-time must be positive numbers of seconds");
         return EXIT_BAD_INPUT;
     }
-    let mut entries = Vec::new();
-    for name in &args.algos {
-        let Some(entry) = chapters::find(name.trim()) else {
-            let names: Vec<&str> = chapters::ALGORITHMS.iter().map(|a| a.name).collect();
-            eprintln!("error: --algos: unknown algorithm `{name}`; valid: {}", names.join(", "));
-            return EXIT_BAD_INPUT;
-        };
-        entries.push(entry);
-    }
+    let entries = match parse_algos(&args.algos) {
+        Ok(e) => e,
+        Err(code) => return code,
+    };
     let names: Vec<&str> = entries.iter().map(|e| e.name).collect();
     let pair: Option<(usize, usize)> = if args.efficiency.is_empty() {
         match (names.iter().position(|n| *n == "bdpt"), names.iter().position(|n| *n == "vcm")) {
@@ -871,6 +870,8 @@ fn bench_cmd(args: BenchArgs) -> i32 {
             return 1;
         }
         let mut runs = Vec::new();
+        // The error-against-time plot's lines, with each run's fitted rate.
+        let mut series: Vec<Series> = Vec::new();
         for entry in &entries {
             let settings = Settings { max_length: scene.max_length.unwrap_or(10), seed: args.seed, ..Settings::default() };
             let run = run_against_clock(scene, entry, &settings, args.time, args.threads, &reference_image);
@@ -898,17 +899,9 @@ fn bench_cmd(args: BenchArgs) -> i32 {
                 eprintln!("error: cannot write {e}");
                 return 1;
             }
+            series.push(Series { name: format!("{}{}", run.algo, slope.map_or_else(String::new, |s| format!(" (slope {s:+.2})"))), points });
             runs.push(run);
         }
-        // The error-against-time plot.
-        let series: Vec<Series> = runs
-            .iter()
-            .map(|r| {
-                let points: Vec<(f64, f64)> = r.checkpoints.iter().map(|c| (c.seconds, c.rmse)).collect();
-                let slope = log_log_slope(&points).map_or_else(String::new, |s| format!(" (slope {s:+.2})"));
-                Series { name: format!("{}{slope}", r.algo), points }
-            })
-            .collect();
         if let Some(p) = log_log_chart(&format!("{stem}: RMSE against time"), "seconds", "RMSE", &series) {
             if let Err(e) = p.save(&args.out.join(format!("{stem}-error.png"))) {
                 eprintln!("error: cannot write {e}");

@@ -196,6 +196,13 @@ fn noisy(entry: &AlgorithmEntry) -> u32 {
     }
 }
 
+/// The verdict of a two-sided check: |z| < 4, or for a photon method a relative bias within
+/// [`PHOTON_BIAS`].
+fn agrees(entry: &AlgorithmEntry, z: f64, rel: f64, detail: String) -> Result<String, String> {
+    let tol = if biased(entry) { PHOTON_BIAS } else { 0.0 };
+    if z.abs() < 4.0 || rel.abs() < tol { Ok(detail) } else { Err(detail) }
+}
+
 /// The bias a photon method may show in a 32 × 32 stress render with the small photon settings.
 const PHOTON_BIAS: f64 = 0.05;
 
@@ -224,9 +231,7 @@ pub fn scale_cases(entries: &[&AlgorithmEntry], spp: u32) -> Vec<Outcome> {
                 let (img, rej) = run(&sc, entry, spp * noisy(entry), 2, small_photons());
                 invariants(&img, rej)?;
                 let (z, rel) = paired_z(&img, &base)?;
-                let tol = if biased(entry) { PHOTON_BIAS } else { 0.0 };
-                let detail = format!("z = {z:+.2}, mean differs by {:+.2} %, rejected {rej:.1e}", 100.0 * rel);
-                if z.abs() < 4.0 || rel.abs() < tol { Ok(detail) } else { Err(detail) }
+                agrees(entry, z, rel, format!("z = {z:+.2}, mean differs by {:+.2} %, rejected {rej:.1e}", 100.0 * rel))
             });
             out.push(outcome(label, entry, r));
         }
@@ -255,9 +260,7 @@ pub fn furnace_cases(entries: &[&AlgorithmEntry], spp: u32) -> Vec<Outcome> {
             let (img, rej) = run(&sc, entry, spp * noisy(entry) * if matches!(entry.name, "lt" | "bpm") { 2 } else { 1 }, 3, photons);
             invariants(&img, rej)?;
             let (z, rel) = z_against(&img, 1.0)?;
-            let tol = if biased(entry) { PHOTON_BIAS } else { 0.0 };
-            let detail = format!("mean {:.4} (z = {z:+.2}), rejected {rej:.1e}", 1.0 + rel);
-            if z.abs() < 4.0 || rel.abs() < tol { Ok(detail) } else { Err(detail) }
+            agrees(entry, z, rel, format!("mean {:.4} (z = {z:+.2}), rejected {rej:.1e}", 1.0 + rel))
         });
         out.push(outcome("white furnace, diffuse sphere filling the view", entry, r));
         let r = scene(&furnace(1.5, "", ""), "furnace.toml").and_then(|sc| {
@@ -267,9 +270,7 @@ pub fn furnace_cases(entries: &[&AlgorithmEntry], spp: u32) -> Vec<Outcome> {
                 return at_most_one(&img, "mirror, glass and background seen directly are black");
             }
             let (z, rel) = z_against(&img, 1.0)?;
-            let tol = if biased(entry) { PHOTON_BIAS } else { 0.0 };
-            let detail = format!("mean {:.4} (z = {z:+.2}), rejected {rej:.1e}", 1.0 + rel);
-            if z.abs() < 4.0 || rel.abs() < tol { Ok(detail) } else { Err(detail) }
+            agrees(entry, z, rel, format!("mean {:.4} (z = {z:+.2}), rejected {rej:.1e}", 1.0 + rel))
         });
         out.push(outcome("white furnace with mirror and glass", entry, r));
     }
@@ -293,9 +294,7 @@ pub fn ior_cases(entries: &[&AlgorithmEntry], spp: u32) -> Vec<Outcome> {
                     return at_most_one(&img, "glass seen directly is black");
                 }
                 let (z, rel) = z_against(&img, 1.0)?;
-                let tol = if biased(entry) { PHOTON_BIAS } else { 0.0 };
-                let detail = format!("mean {:.4} (z = {z:+.2}), rejected {rej:.1e}", 1.0 + rel);
-                if z.abs() < 4.0 || rel.abs() < tol { Ok(detail) } else { Err(detail) }
+                agrees(entry, z, rel, format!("mean {:.4} (z = {z:+.2}), rejected {rej:.1e}", 1.0 + rel))
             });
             out.push(outcome(label, entry, r));
         }

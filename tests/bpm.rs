@@ -51,12 +51,7 @@ fn bpm_error_falls_with_iterations() {
     let scene = shipped("cornell-small-spheres-point.toml", Some((48, 48)));
     let reference = render(&scene, "vcm", 1024, 99, 10, 0);
     let settings = Settings { seed: 3, ..Settings::default() };
-    let algo = (cesta::chapters::find("bpm").unwrap().new)(&scene, &settings);
-    let mut errors = Vec::new();
-    for n in [4u32, 32, 256] {
-        let (film, _) = render_with_threads(&scene, algo.as_ref(), &settings, Stop::Iterations(n), 0, false, None);
-        errors.push(block_rmse_unlit(&film.image(), &reference, 4));
-    }
+    let errors = block_errors_at(&scene, "bpm", &settings, &[4, 32, 256], &reference, 4);
     eprintln!("bpm block RMSE after 4, 32, 256 iterations: {errors:?}");
     assert!(errors[0] > errors[1] && errors[1] > errors[2], "{errors:?}");
     assert!(errors[2] < 0.4 * errors[0], "{errors:?}");

@@ -3,7 +3,7 @@
 
 mod common;
 use cesta::chapters::ppm::{radius2_schedule, update, MeasurementPoint, ALPHA};
-use cesta::render::{render_with_threads, PhotonOptions, Settings, Stop};
+use cesta::render::{PhotonOptions, Settings};
 use cesta::rng::Rng;
 use common::*;
 use glam::Vec3;
@@ -62,13 +62,8 @@ fn ppm_error_falls_with_iterations() {
     let reference = render(&scene, "pt", 2048, 1, 10, 0);
     let photons = PhotonOptions { global: 20_000, ..PhotonOptions::default() };
     let settings = Settings { seed: 4, photons, ..Settings::default() };
-    let algo = (cesta::chapters::find("ppm").unwrap().new)(&scene, &settings);
-    let mut errors = Vec::new();
-    for n in [2u32, 16, 128] {
-        let (film, _) = render_with_threads(&scene, algo.as_ref(), &settings, Stop::Iterations(n), 0, false, None);
-        // 8 × 8 blocks average away the aliasing of PPM's single camera pass.
-        errors.push(block_rmse_unlit(&film.image(), &reference, 8));
-    }
+    // 8 × 8 blocks average away the aliasing of PPM's single camera pass.
+    let errors = block_errors_at(&scene, "ppm", &settings, &[2, 16, 128], &reference, 8);
     eprintln!("ppm block RMSE after 2, 16, 128 iterations: {errors:?}");
     assert!(errors[0] > errors[1] && errors[1] > errors[2], "{errors:?}");
     assert!(errors[2] < 0.5 * errors[0], "{errors:?}");
@@ -85,12 +80,7 @@ fn ppm_error_falls_with_iterations_on_the_default_box() {
     let reference = render(&scene, "bdpt", 1024, 1, 10, 0);
     let photons = PhotonOptions { global: 20_000, ..PhotonOptions::default() };
     let settings = Settings { seed: 4, photons, ..Settings::default() };
-    let algo = (cesta::chapters::find("ppm").unwrap().new)(&scene, &settings);
-    let mut errors = Vec::new();
-    for n in [2u32, 16, 128] {
-        let (film, _) = render_with_threads(&scene, algo.as_ref(), &settings, Stop::Iterations(n), 0, false, None);
-        errors.push(block_rmse_unlit(&film.image(), &reference, 8));
-    }
+    let errors = block_errors_at(&scene, "ppm", &settings, &[2, 16, 128], &reference, 8);
     eprintln!("ppm on the default box, block RMSE after 2, 16, 128 iterations: {errors:?}");
     assert!(errors[0] > errors[1] && errors[1] > errors[2], "{errors:?}");
     assert!(errors[2] < 0.7 * errors[0], "{errors:?}");

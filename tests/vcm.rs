@@ -73,12 +73,7 @@ fn vcm_converges_to_a_long_vcm_render_where_bdpt_is_not_complete() {
     let scene = shipped("cornell-large-glass-point.toml", Some((48, 48)));
     let reference = render(&scene, "vcm", 1024, 77, 10, 0);
     let settings = Settings { seed: 2, ..Settings::default() };
-    let algo = (cesta::chapters::find("vcm").unwrap().new)(&scene, &settings);
-    let mut errors = Vec::new();
-    for n in [2u32, 8, 32] {
-        let (film, _) = render_with_threads(&scene, algo.as_ref(), &settings, Stop::Iterations(n), 0, false, None);
-        errors.push(block_rmse_unlit(&film.image(), &reference, 4));
-    }
+    let errors = block_errors_at(&scene, "vcm", &settings, &[2, 8, 32], &reference, 4);
     eprintln!("vcm block RMSE after 2, 8, 32 iterations: {errors:?}");
     assert!(errors[0] > errors[1] && errors[1] > errors[2], "{errors:?}");
     assert!(errors[2] < 0.5 * errors[0], "{errors:?}");

@@ -3,7 +3,7 @@
 
 use cesta::film::Image;
 use cesta::load::load_str;
-use cesta::render::{render_with_threads, Settings, Stop};
+use cesta::render::{render_observed_with_threads, render_with_threads, Settings, Stop};
 use cesta::scene::Scene;
 use std::path::Path;
 
@@ -115,6 +115,21 @@ pub fn blockwise_welch(a_runs: &[Vec<f64>], b_runs: &[Vec<f64>], scale_b: f64) -
         min_p = min_p.min(p);
     }
     (min_p * blocks as f64).min(1.0)
+}
+
+/// [`block_rmse_unlit`] of `algo`'s image against `reference` after each of `checkpoints`
+/// iterations (ascending), all from one render of `checkpoints.last()` iterations.
+pub fn block_errors_at(scene: &Scene, algo: &str, settings: &Settings, checkpoints: &[u32], reference: &Image, bs: u32) -> Vec<f64> {
+    let a = (cesta::chapters::find(algo).unwrap().new)(scene, settings);
+    let mut errors = Vec::new();
+    let mut observe = |film: &cesta::film::Film, _: std::time::Duration| {
+        if checkpoints.contains(&film.iterations) {
+            errors.push(block_rmse_unlit(&film.image(), reference, bs));
+        }
+    };
+    let last = *checkpoints.last().unwrap();
+    render_observed_with_threads(scene, a.as_ref(), settings, Stop::Iterations(last), 0, false, None, &mut observe);
+    errors
 }
 
 /// RMSE of `bs` × `bs`-pixel block means (channel averages) of `a` against `reference`, leaving out
