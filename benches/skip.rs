@@ -8,6 +8,11 @@
 //! every path); it is timed against a `Vcm` forced to merge. Prints seconds per iteration of each
 //! and the image means; `tests/vcm.rs` shows that the images agree up to noise.
 //!
+//! Light subpaths are skipped where no light vertex can be joined (only mirror and glass under a
+//! background, no area light: the furnace with its diffuse sphere made a mirror); `bdpt` and
+//! `vcm` are timed against themselves forced to trace them (`tests/skip.rs`: the same image bit
+//! for bit).
+//!
 //! Run: `cargo bench --bench skip`.
 
 use cesta::chapters::bdpt::Bdpt;
@@ -50,4 +55,16 @@ fn main() {
         let (t_bvh, m_bvh) = time(&furnace, a.as_ref(), 32);
         println!("{algo}, furnace (3 spheres): BVH {t_bvh:.4} s/iteration (mean {m_bvh:.4}), direct {t_direct:.4} s/iteration (mean {m_direct:.4}): {:.2}× faster", t_bvh / t_direct);
     }
+
+    // Only specular surfaces and a background: light subpaths cannot be joined to anything.
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/furnace.toml")).unwrap().replacen("material = \"white\"", "material = \"mirror\"", 1);
+    let specular = cesta::load::load_str(&text, &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/furnace.toml")).unwrap();
+    let with = |light_subpaths| Bdpt { light_subpaths, ..Bdpt::new(&specular) };
+    let (t_skip, m_skip) = time(&specular, &with(false), 16);
+    let (t_full, m_full) = time(&specular, &with(true), 16);
+    println!("bdpt, specular furnace: light subpaths {t_full:.4} s/iteration (mean {m_full:.4}), skipped {t_skip:.4} s/iteration (mean {m_skip:.4}): {:.2}× faster", t_full / t_skip);
+    let vcm = |light_subpaths| Vcm { bdpt: with(light_subpaths), merge: true, kd_tree: false, skipped_merging: false };
+    let (t_skip, m_skip) = time(&specular, &vcm(false), 16);
+    let (t_full, m_full) = time(&specular, &vcm(true), 16);
+    println!("vcm, specular furnace: light subpaths {t_full:.4} s/iteration (mean {m_full:.4}), skipped {t_skip:.4} s/iteration (mean {m_skip:.4}): {:.2}× faster", t_full / t_skip);
 }

@@ -212,6 +212,42 @@ fn line_col(src: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
+/// The field a line of unparsable TOML belongs to, found from the text alone (the parser gives
+/// no tree to walk): the last table header above the line, with `[[array]]` headers counted into
+/// an index, and the key the line itself assigns, if it has one. `objects[2].radius` for a broken
+/// `radius = ` line under the third `[[objects]]`; `(top level)` before any header.
+fn field_near_line(src: &str, line: usize) -> String {
+    let mut table = String::new();
+    let mut counts: BTreeMap<String, usize> = BTreeMap::new();
+    let mut key = None;
+    for (i, text) in src.lines().take(line).enumerate() {
+        let t = text.trim();
+        let is_line = i + 1 == line;
+        if let Some(name) = t.strip_prefix("[[").and_then(|r| r.split("]]").next()) {
+            let name = name.trim().to_string();
+            let n = counts.entry(name.clone()).or_insert(0);
+            table = format!("{name}[{n}]");
+            *n += 1;
+        } else if let Some(name) = t.strip_prefix('[').and_then(|r| r.split(']').next()) {
+            // `[objects.material]` belongs to the last `[[objects]]` element.
+            let name = name.trim();
+            let (head, rest) = name.split_once('.').unwrap_or((name, ""));
+            table = match counts.get(head) {
+                Some(n) if !rest.is_empty() => format!("{head}[{}].{rest}", n - 1),
+                _ => name.to_string(),
+            };
+        } else if is_line {
+            key = t.split_once('=').map(|(k, _)| k.trim().trim_matches('"').to_string()).filter(|k| !k.is_empty() && !k.starts_with('#'));
+        }
+    }
+    match (table.is_empty(), key) {
+        (true, None) => "(top level)".to_string(),
+        (true, Some(k)) => k,
+        (false, None) => table,
+        (false, Some(k)) => format!("{table}.{k}"),
+    }
+}
+
 /// The parsed document, kept for locating fields in error messages.
 struct Doc<'a> {
     file: &'a Path,
@@ -324,7 +360,7 @@ pub fn load_str(src: &str, file: &Path) -> Result<Scene, SceneError> {
                 file: file.to_path_buf(),
                 line,
                 column,
-                field: String::new(),
+                field: line.map_or_else(String::new, |l| field_near_line(src, l)),
                 message: format!("malformed TOML: {}", e.message()),
             });
         }
@@ -361,7 +397,19 @@ pub fn load_str(src: &str, file: &Path) -> Result<Scene, SceneError> {
                 }
             });
         }
-        SceneError { file: file.to_path_buf(), line, column, field, message: e.message().trim().to_string() }
+        let message = e.message().trim().to_string();
+        if field.is_empty() {
+            // No value's span holds the error (a missing field, reported at its table): name the
+            // table from the text, and the field the message names.
+            let table = line.map_or_else(String::new, |l| field_near_line(src, l));
+            let missing = message.strip_prefix("missing field `").and_then(|m| m.split('`').next());
+            field = match (missing, table.as_str()) {
+                (Some(m), "(top level)" | "") => m.to_string(),
+                (Some(m), t) => format!("{t}.{m}"),
+                (None, _) => table,
+            };
+        }
+        SceneError { file: file.to_path_buf(), line, column, field, message }
     })?;
     build(&d, desc)
 }

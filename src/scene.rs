@@ -108,6 +108,16 @@ impl SceneInfo {
         self.specular && (self.diffuse || self.glossy)
     }
 
+    /// Whether a light subpath can add anything to the image. Its vertices count only where they can
+    /// be joined: a diffuse or glossy vertex (connected to the camera or to a camera vertex, or
+    /// merged with one), or an area light's own surface point, which the pinhole may see (s = 1,
+    /// t = 1). With neither, every light path ends ... S E or in the void, and a pinhole has no
+    /// technique for those: light tracing and the light subpaths of BDPT, BPM and VCM are skipped.
+    #[must_use]
+    pub fn light_paths_contribute(&self) -> bool {
+        self.diffuse || self.glossy || self.area_lights > 0
+    }
+
     /// A human-readable report, deterministic (snapshot-tested).
     #[must_use]
     pub fn report(&self) -> String {
@@ -148,6 +158,10 @@ impl SceneInfo {
             s += "  photon mapping: the caustic map (no specular surfaces)\n";
             s += "  vcm: vertex merging (no specular surfaces, so no S D S paths: BDPT's connections sample every path)\n";
             skipped += 2;
+        }
+        if !self.light_paths_contribute() {
+            s += "  lt, bdpt, bpm, vcm: light subpaths (no diffuse or glossy surface and no area light: nothing a light path reaches can be joined to the camera)\n";
+            skipped += 1;
         }
         if self.triangles + self.spheres <= crate::bvh::BRUTE_FORCE_MAX {
             s += &format!("  ray casting: BVH traversal ({} primitives are tested directly)\n", self.triangles + self.spheres);

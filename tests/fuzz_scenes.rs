@@ -2,7 +2,7 @@
 //! scene (lines deleted, duplicated or swapped; numbers replaced by extreme, negative, non-finite
 //! or non-numeric values; bytes inserted, deleted or flipped; the file cut short). The loader must
 //! never panic; every rejection must name the file and, for errors inside the scene file, the line
-//! (and the field where the TOML parsed). Seeds are fixed, so a failure is reproducible: the
+//! and the field (for unparsable TOML, the table and key of the broken line). Seeds are fixed, so a failure is reproducible: the
 //! message prints the mutated text.
 
 mod common;
@@ -86,7 +86,7 @@ fn mutate(text: &str, rng: &mut Rng) -> String {
 }
 
 #[test]
-fn mutated_scene_files_never_panic_and_errors_name_file_and_line() {
+fn mutated_scene_files_never_panic_and_errors_name_file_line_and_field() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes");
     let mut rng = Rng::new(2026, 12);
     let (mut rejected, mut accepted) = (0usize, 0usize);
@@ -114,6 +114,7 @@ fn mutated_scene_files_never_panic_and_errors_name_file_and_line() {
                     // mesh it names carry the mesh's path.
                     if e.file == path {
                         assert!(e.line.is_some(), "{name}, case {case}: no line in `{shown}` for:\n{mutated}");
+                        assert!(!e.field.is_empty(), "{name}, case {case}: no field in `{shown}` for:\n{mutated}");
                         assert!(shown.starts_with(&path.display().to_string()), "{shown}");
                     } else {
                         assert!(e.file.starts_with(&dir), "{name}, case {case}: error names {}: {shown}", e.file.display());
@@ -134,4 +135,24 @@ fn a_wrong_value_names_its_field() {
     assert!(text.contains("\"wide\""), "the scene's fov line changed; update the test");
     let e = load_str(&text, &path).unwrap_err();
     assert!(e.line.is_some() && e.field.contains("fov"), "{e}");
+}
+
+/// A syntax error (no tree to walk) still names the field: the table above the line and the key
+/// it assigns, with `[[objects]]` counted into an index.
+#[test]
+fn a_syntax_error_names_its_field() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell-box.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let broken = text.replacen("fov = 45.0", "fov = 45.0.0", 1);
+    let e = load_str(&broken, &path).unwrap_err();
+    assert_eq!(e.field, "camera.fov", "{e}");
+    // The third `[[objects]]` element's first key, with its value cut off.
+    let third = text.match_indices("[[objects]]").nth(2).expect("the box has at least three objects").0;
+    let line_start = third + text[third..].find('\n').unwrap() + 1;
+    let key = text[line_start..].split('=').next().unwrap().trim().to_string();
+    let eq = line_start + text[line_start..].find('=').unwrap();
+    let broken = format!("{}= ]{}", &text[..eq], &text[eq + 1..]);
+    let e = load_str(&broken, &path).unwrap_err();
+    assert_eq!(e.field, format!("objects[2].{key}"), "{e}");
+    assert!(e.to_string().contains(&format!("`objects[2].{key}`")), "{e}");
 }

@@ -45,3 +45,46 @@ fn larger_scenes_keep_the_bvh() {
     assert!(!shipped("cornell-small-spheres-point.toml", Some((8, 8))).brute_force());
     assert!(!shipped("cornell-box.toml", Some((8, 8))).brute_force());
 }
+
+/// The furnace with its diffuse sphere turned to a mirror: only mirror and glass under a uniform
+/// background, so no light path can be joined to the camera.
+fn specular_furnace() -> cesta::scene::Scene {
+    let text = shipped_text("furnace.toml").replacen("material = \"white\"", "material = \"mirror\"", 1);
+    let mut s = cesta::load::load_str(&text, &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/furnace.toml")).unwrap();
+    s.camera = s.camera.with_resolution(24, 24);
+    s
+}
+
+/// Light subpaths are skipped where nothing they reach can be joined (only specular surfaces, no
+/// area light): `bdpt`, `vcm` and `bpm` give the same image bit for bit with and without them (the
+/// light half of a sample has its own random numbers), `lt` gives black, as it must, and the
+/// white furnace stays white.
+#[test]
+fn light_subpaths_are_skipped_where_nothing_can_join_them() {
+    use cesta::chapters::{bdpt::Bdpt, bpm::Bpm, vcm::Vcm};
+    use cesta::render::{render_with_threads, Algorithm, Settings, Stop};
+    let scene = specular_furnace();
+    assert!(!scene.info.light_paths_contribute());
+    assert!(cesta::cli::info_text(std::path::Path::new("f.toml"), &scene).contains("light subpaths (no diffuse or glossy surface"));
+    let settings = Settings { seed: 4, max_length: 12, ..Settings::default() };
+    let run = |a: &dyn Algorithm| render_with_threads(&scene, a, &settings, Stop::Iterations(3), 2, false, None).0.image();
+    let entry = |n: &str| (cesta::chapters::find(n).unwrap().new)(&scene, &settings);
+    let skipping = Bdpt::new(&scene);
+    assert!(!skipping.light_subpaths && entry("bdpt").notes().iter().any(|n| n.starts_with("skipped light subpaths")));
+    let full = Bdpt { light_subpaths: true, ..Bdpt::new(&scene) };
+    let a = run(&skipping);
+    assert_eq!(a.pixels, run(&full).pixels, "bdpt");
+    let vcm = |light_subpaths| Vcm { bdpt: Bdpt { light_subpaths, ..Bdpt::new(&scene) }, merge: true, kd_tree: false, skipped_merging: false };
+    assert_eq!(run(&vcm(false)).pixels, run(&vcm(true)).pixels, "vcm");
+    let bpm = |light_subpaths| Bpm { hittable_lights: true, kd_tree: false, light_subpaths };
+    assert_eq!(run(&bpm(false)).pixels, run(&bpm(true)).pixels, "bpm");
+    // The furnace's answer: every pixel sees the background through mirror and glass, radiance 1.
+    let (m, se) = mean_and_stderr(&a);
+    assert!((m - 1.0).abs() < 0.02 && se < 0.01, "bdpt mean {m} ± {se}");
+    let lt = entry("lt");
+    assert!(lt.notes().iter().any(|n| n.starts_with("skipped light tracing")));
+    assert!(run(lt.as_ref()).pixels.iter().all(|p| *p == glam::Vec3::ZERO), "lt cannot see ... S E paths");
+    // Where one diffuse surface is left, nothing is skipped.
+    let box_ = shipped("furnace.toml", Some((8, 8)));
+    assert!(box_.info.light_paths_contribute() && Bdpt::new(&box_).light_subpaths);
+}

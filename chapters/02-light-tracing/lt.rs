@@ -32,10 +32,14 @@ pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "lt",
     chapter: "02-light-tracing",
     summary: "light tracing: light paths connected to the camera",
-    new: |_, _| Box::new(LightTracer),
+    new: |scene, _| Box::new(LightTracer { skipped: !scene.info.light_paths_contribute() }),
 };
 
-pub struct LightTracer;
+pub struct LightTracer {
+    /// No light path can reach the camera (only specular surfaces and no area light, see
+    /// `SceneInfo::light_paths_contribute`): the image is black, and no path is traced.
+    pub skipped: bool,
+}
 
 impl LightTracer {
     /// Traces one light path and splats its camera connections; `paths` is the number of light paths
@@ -103,8 +107,19 @@ impl LightTracer {
 impl Algorithm for LightTracer {
     fn iteration(&self, scene: &Scene, settings: &Settings, iteration: u32, frame: &mut Frame) {
         let n = settings.light_paths_for((frame.width * frame.height) as u64);
+        if self.skipped {
+            return;
+        }
         for_each_light_path(settings, iteration, n, frame, |_, rng, splats| {
             Self::trace(scene, settings, n as f32, rng, splats);
         });
+    }
+
+    fn notes(&self) -> Vec<String> {
+        if self.skipped {
+            vec!["skipped light tracing: no diffuse or glossy surface and no area light, so every light path ends ... S E, which a pinhole cannot see (the image is black)".into()]
+        } else {
+            Vec::new()
+        }
     }
 }

@@ -341,17 +341,23 @@ fn wanted(settings: &Settings, s: u32, t: u32) -> Option<bool> {
 }
 
 pub struct Bdpt {
-    hittable_lights: bool,
+    /// The scene has emitters a ray can hit (else s = 0 is not looked for).
+    pub hittable_lights: bool,
     /// The connection techniques on (the default). Off, only the `extra` techniques of the camera
     /// subpath remain (VCM's merges: chapter 9's estimator), plus the emitters that a purely
     /// specular camera subpath reaches, which nothing else samples (weight 1).
     pub connections: bool,
+    /// Light subpaths traced (the default where they can contribute). Off when the scene has no
+    /// diffuse or glossy surface and no area light: no light vertex could be joined, so the light
+    /// half of every sample is skipped and the camera half, with its own random numbers, gives the
+    /// same image.
+    pub light_subpaths: bool,
 }
 
 impl Bdpt {
     #[must_use]
     pub fn new(scene: &Scene) -> Self {
-        Bdpt { hittable_lights: scene.info.has_hittable_lights(), connections: true }
+        Bdpt { hittable_lights: scene.info.has_hittable_lights(), connections: true, light_subpaths: scene.info.light_paths_contribute() }
     }
 
     /// One pixel sample: the light subpath (splatting its t = 1 connections), then the camera subpath
@@ -383,7 +389,7 @@ impl Bdpt {
         let camera = &scene.camera;
         // --- The light subpath, and t = 1: its vertices seen by the pinhole (chapter 2). ---
         light_vertices.clear();
-        let need_light_path = only.is_none_or(|x| x.s >= 2 || (x.s == 1 && x.t == 1));
+        let need_light_path = self.light_subpaths && only.is_none_or(|x| x.s >= 2 || (x.s == 1 && x.t == 1));
         if need_light_path {
             let origin = trace_light_subpath(scene, ctx, light_segments, light_rng, |v| {
                 light_vertices.push(*v);
@@ -620,11 +626,14 @@ impl Algorithm for Bdpt {
     }
 
     fn notes(&self) -> Vec<String> {
-        if self.hittable_lights {
-            Vec::new()
-        } else {
-            vec!["skipped emitter lookups (s = 0): the scene has only delta lights".into()]
+        let mut notes = Vec::new();
+        if !self.hittable_lights {
+            notes.push("skipped emitter lookups (s = 0): the scene has only delta lights".into());
         }
+        if !self.light_subpaths {
+            notes.push("skipped light subpaths: no diffuse or glossy surface and no area light, so no light vertex can be joined (only s = 0 samples paths here)".into());
+        }
+        notes
     }
 
     fn splits_techniques(&self) -> bool {

@@ -56,7 +56,7 @@ pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "bpm",
     chapter: "09-robust-photon-mapping",
     summary: "bidirectional photon mapping: a merge at every camera vertex, combined by MIS",
-    new: |scene, settings| Box::new(Bpm { hittable_lights: scene.info.has_hittable_lights(), kd_tree: settings.photons.kd_tree }),
+    new: |scene, settings| Box::new(Bpm { hittable_lights: scene.info.has_hittable_lights(), kd_tree: settings.photons.kd_tree, light_subpaths: scene.info.light_paths_contribute() }),
 };
 
 /// r_i² of iteration `iteration` (0-based): the Knaus–Zwicker schedule from r_1 = `--merge-radius`
@@ -214,6 +214,8 @@ pub struct Bpm {
     pub hittable_lights: bool,
     /// Search with the kd-tree instead of the hash grid.
     pub kd_tree: bool,
+    /// Light subpaths traced: off where none could be merged (`SceneInfo::light_paths_contribute`).
+    pub light_subpaths: bool,
 }
 
 impl Bpm {
@@ -272,7 +274,9 @@ impl Algorithm for Bpm {
         let ctx = MisContext { heuristic: h, light_paths: pixels as f32, vm_weight: h.mis(PI * r2 * pixels as f32), vc_weight: 0.0 };
         let max = settings.max_length;
         let lights = LightVertices::trace(settings, iteration, pixels, frame, r2, (false, true, self.kd_tree), |rng, v, _| {
-            trace_light_subpath(scene, &ctx, max - 1, rng, |y| v.push(*y));
+            if self.light_subpaths {
+                trace_light_subpath(scene, &ctx, max - 1, rng, |y| v.push(*y));
+            }
         });
         for_each_pixel_splatting(settings, iteration, frame, || (), |px, rng, _, _| {
             let raster = px.as_vec2() + rng.uniform2();
@@ -281,6 +285,10 @@ impl Algorithm for Bpm {
     }
 
     fn notes(&self) -> Vec<String> {
-        vec!["merging radius shrinks per iteration (Knaus & Zwicker); consistent, not unbiased".into()]
+        let mut notes = vec!["merging radius shrinks per iteration (Knaus & Zwicker); consistent, not unbiased".to_string()];
+        if !self.light_subpaths {
+            notes.push("skipped light subpaths: no diffuse or glossy surface and no area light, so nothing can be merged".into());
+        }
+        notes
     }
 }
