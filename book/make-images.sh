@@ -24,3 +24,17 @@ cargo run --release -- reference scenes/cornell-small-spheres-point.toml --algo 
 cargo run --release -- montage scenes/cornell-small-spheres-point.toml --algos pm-direct,pm,bpm --time 20 --reference ref-point.exr --out book/src/images/ch09-glossy.png
 cargo run --release -- montage scenes/cornell-small-spheres-point.toml --algos pt,bdpt,ppm,vcm --time 20 --columns 2 --reference ref-point.exr --out book/src/images/ch10-equal-time.png
 cargo run --release -- bench --scenes scenes/cornell-small-spheres-sun.toml,scenes/cornell-large-mirror-ceiling.toml,scenes/cornell-small-spheres-point.toml,scenes/cornell-small-spheres-background.toml,scenes/cornell-large-glass-point.toml,scenes/pool-caustic.toml --algos pt,lt,bdpt,ppm,bpm,vcm --time 10 --reference-time 120 --resolution 256x256 --out book/src/images/bench
+# The diagrams of what the renderer traced (cesta diagram), one or more per chapter.
+mkdir -p book/src/images/diagrams
+cargo run --release -- diagram scenes/cornell-box.toml --kind paths --algo pt --paths 4 --out book/src/images/diagrams/ch01-pt-paths.png
+cargo run --release -- diagram scenes/cornell-large-glass-point.toml --kind paths --algo lt --paths 8 --out book/src/images/diagrams/ch02-lt-paths.png
+cargo run --release -- diagram scenes/cornell-box.toml --kind paths --out book/src/images/diagrams/ch03-bdpt-paths.png
+cargo run --release -- diagram scenes/cornell-box.toml --kind techniques --out book/src/images/diagrams/ch03-techniques.png
+cargo run --release -- diagram scenes/pool-caustic.toml --kind paths --paths 3 --out book/src/images/diagrams/pool-bdpt-paths.png
+cargo run --release -- diagram scenes/pool-caustic.toml --kind photons --view top --photons 3000 --out book/src/images/diagrams/ch04-pool-photons.png
+cargo run --release -- diagram scenes/cornell-box.toml --kind kdtree --out book/src/images/diagrams/ch05-kdtree.png
+cargo run --release -- diagram scenes/cornell-box.toml --kind knn --out book/src/images/diagrams/ch06-knn.png
+cargo run --release -- diagram scenes/cornell-box.toml --kind photons --view side --out book/src/images/diagrams/ch07-photons.png
+cargo run --release -- diagram scenes/cornell-box.toml --kind ppm --out book/src/images/diagrams/ch08-ppm.png
+cargo run --release -- diagram scenes/cornell-small-spheres-point.toml --kind vcm --algo bpm --size 900 --out book/src/images/diagrams/ch09-bpm.png
+cargo run --release -- diagram scenes/cornell-small-spheres-point.toml --kind vcm --size 900 --out book/src/images/diagrams/ch10-vcm.png

@@ -27,6 +27,9 @@ chapters! {
 pub mod photons;
 #[path = "05-kd-tree/kdtree.rs"]
 pub mod kdtree;
+#[path = "03-bdpt/techniques.rs"]
+pub mod techniques;
+pub mod diagrams;
 
 /// The algorithm called `name`.
 #[must_use]

@@ -16,6 +16,8 @@ pub struct Camera {
     pub forward: Vec3,
     pub right: Vec3,
     pub up: Vec3,
+    /// The up direction the scene gave (the world's vertical: diagrams draw it upward).
+    pub up_hint: Vec3,
     pub width: u32,
     pub height: u32,
     /// Image-plane distance in pixels.
@@ -41,16 +43,17 @@ impl Camera {
     #[must_use]
     pub fn new(position: Vec3, forward: Vec3, up: Vec3, fov_deg: f32, width: u32, height: u32) -> Self {
         let forward = forward.normalize();
+        let up_hint = up.normalize();
         let right = forward.cross(up).normalize();
         let up = right.cross(forward);
         let plane_distance = width as f32 / (2.0 * (fov_deg.to_radians() * 0.5).tan());
-        Camera { position, forward, right, up, width, height, plane_distance, fov_deg }
+        Camera { position, forward, right, up, up_hint, width, height, plane_distance, fov_deg }
     }
 
     /// The same camera with another resolution (same horizontal field of view).
     #[must_use]
     pub fn with_resolution(&self, width: u32, height: u32) -> Self {
-        Camera::new(self.position, self.forward, self.up, self.fov_deg, width, height)
+        Camera::new(self.position, self.forward, self.up_hint, self.fov_deg, width, height)
     }
 
     /// The unit direction through a raster position.

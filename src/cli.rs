@@ -33,6 +33,10 @@ pub enum Command {
     /// images side by side in one labelled PNG, each with its iterations, time and, given a
     /// reference, its RMSE; every image is also written on its own (linear EXR).
     Montage(MontageArgs),
+    /// A 2D diagram of what the renderer traced, drawn from its own samples for a seed: `paths`,
+    /// `techniques`, `photons`, `knn`, `kdtree`, `ppm` or `vcm` (see `chapters/diagrams.rs`), as
+    /// an orthographic view of the scene's cross-section, labelled, with a legend.
+    Diagram(DiagramArgs),
     /// Run time against error: each scene with each algorithm against the clock, the error against
     /// a reference at 1, 2, 4, 8 … seconds; writes a CSV, an error-against-time plot, an
     /// equal-time montage and a relative-efficiency map per scene, and prints convergence rates.
@@ -190,6 +194,56 @@ pub struct TechniquesArgs {
 }
 
 #[derive(clap::Args, Debug)]
+pub struct DiagramArgs {
+    /// The scene file (TOML).
+    pub scene: PathBuf,
+    /// What to draw: paths, techniques, photons, knn, kdtree, ppm or vcm.
+    #[arg(long)]
+    pub kind: String,
+    /// The algorithm whose paths are drawn (`paths`: pt, lt, bdpt, bpm or vcm; `vcm`: vcm or bpm).
+    #[arg(long)]
+    pub algo: Option<String>,
+    /// The pixel X,Y whose sample (or surface point) is drawn. Default: the middle of the lower
+    /// third of the image.
+    #[arg(long)]
+    pub pixel: Option<String>,
+    /// Draw the samples of N pixels spread over the image (or N light paths, with `--algo lt`).
+    #[arg(long, conflicts_with = "pixel")]
+    pub paths: Option<u32>,
+    /// Orthographic view: front, side or top (default: side for paths, the surface seen face on
+    /// for knn, kdtree and ppm, front for photons).
+    #[arg(long)]
+    pub view: Option<String>,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Longest path (segments).
+    #[arg(long)]
+    pub max_length: Option<u32>,
+    /// Photons per map (`photons`), in the map (`knn`), on the surface (`kdtree`), per pass (`ppm`).
+    #[arg(long)]
+    pub photons: Option<u64>,
+    /// Nearest photons (`knn`).
+    #[arg(long, default_value_t = 50)]
+    pub k: usize,
+    /// Vertex merging's initial radius as a fraction of the scene's radius (`vcm`, `paths` of bpm
+    /// and vcm; the renderer's default 0.003 draws merges too small to see at the scale of a room).
+    #[arg(long)]
+    pub merge_radius: Option<f32>,
+    /// MIS heuristic (`techniques`).
+    #[arg(long, value_enum, default_value_t = Heuristic::Power)]
+    pub mis: Heuristic,
+    /// Pixels of each panel's side.
+    #[arg(long, default_value_t = 640)]
+    pub size: u32,
+    /// The figure (.png).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Also print what the figure draws, as text (the snapshot the tests compare).
+    #[arg(long)]
+    pub print: bool,
+}
+
+#[derive(clap::Args, Debug)]
 pub struct MontageArgs {
     /// The scene file (TOML).
     pub scene: PathBuf,
@@ -339,6 +393,7 @@ pub fn run(cli: Cli) -> i32 {
         Command::Render(args) => render_cmd(args),
         Command::Techniques(args) => techniques_cmd(args),
         Command::Montage(args) => montage_cmd(args),
+        Command::Diagram(args) => diagram_cmd(&args),
         Command::Bench(args) => bench_cmd(args),
         Command::Reference(args) => reference_cmd(args),
         Command::Stress { algos, spp } => {
@@ -938,4 +993,85 @@ fn bench_cmd(args: BenchArgs) -> i32 {
     }
     eprintln!("wrote {} and the plots, montages and efficiency maps in {}", csv_path.display(), args.out.display());
     0
+}
+
+fn diagram_cmd(args: &DiagramArgs) -> i32 {
+    let bad = |m: String| {
+        eprintln!("error: {m}");
+        EXIT_BAD_INPUT
+    };
+    let scene = match load_scene(&args.scene, None) {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
+    let pixel = match args.pixel.as_deref().map(parse_pixel) {
+        Some(Err(m)) => return bad(m),
+        Some(Ok(p)) => Some(p),
+        None => None,
+    };
+    let view = match args.view.as_deref().map(crate::diagram::View::parse) {
+        Some(Err(m)) => return bad(format!("--view: {m}")),
+        Some(Ok(v)) => Some(v),
+        None => None,
+    };
+    if !chapters::diagrams::KINDS.contains(&args.kind.as_str()) {
+        return bad(format!(
+            "--kind `{}`: valid kinds are {}",
+            args.kind,
+            chapters::diagrams::KINDS.join(", ")
+        ));
+    }
+    let mut settings = Settings {
+        seed: args.seed,
+        heuristic: args.mis,
+        ..Settings::default()
+    };
+    settings.max_length = args
+        .max_length
+        .or(scene.max_length)
+        .unwrap_or(settings.max_length)
+        .max(1);
+    settings.photons.k = args.k.max(1);
+    if let Some(r) = args.merge_radius {
+        if !(r > 0.0 && r <= 1.0) {
+            return bad(format!(
+                "--merge-radius {r}: give a fraction of the scene's radius in (0, 1]"
+            ));
+        }
+        settings.photons.merge_radius = r;
+    }
+    let o = chapters::diagrams::DiagramOptions {
+        kind: args.kind.clone(),
+        algo: args.algo.clone(),
+        pixel,
+        paths: args.paths,
+        view,
+        settings,
+        photons: args.photons,
+    };
+    let drawing = match chapters::diagrams::diagram(&scene, &o) {
+        Ok(d) => d,
+        Err(m) => return bad(m),
+    };
+    if args.print {
+        print!("{}", drawing.snapshot());
+    }
+    match drawing.save(&args.out, args.size.clamp(160, 4096)) {
+        Ok(()) => {
+            eprintln!("wrote {}", args.out.display());
+            0
+        }
+        Err(e) => {
+            eprintln!("error: cannot write {}: {e}", args.out.display());
+            1
+        }
+    }
+}
+
+/// Parses `X,Y` for `--pixel`.
+fn parse_pixel(text: &str) -> Result<glam::UVec2, String> {
+    let parse = |x: &str| x.trim().parse::<u32>().ok();
+    text.split_once(',')
+        .and_then(|(a, b)| Some(glam::UVec2::new(parse(a)?, parse(b)?)))
+        .ok_or_else(|| format!("--pixel `{text}`: give X,Y as two whole numbers, e.g. 256,400"))
 }

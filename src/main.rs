@@ -5,6 +5,13 @@ use clap::Parser;
 static ALLOCATOR: cesta::bench::CountingAllocator = cesta::bench::CountingAllocator;
 
 fn main() {
+    // Output piped into `head` and the like: end quietly when the reader goes away, as command-line
+    // tools do, instead of panicking on the failed write.
+    #[cfg(unix)]
+    // SAFETY: restoring the default action of SIGPIPE before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = cesta::cli::Cli::parse();
     std::process::exit(cesta::cli::run(cli));
 }

@@ -1,8 +1,10 @@
-//! Plots drawn with tiny-skia: log-log error-against-time charts and colour maps, labelled with the
-//! 8 × 8 bitmap font of `figure.rs` (font8x8, public domain), drawn at twice its size.
+//! Plots drawn with tiny-skia: log-log error-against-time charts, colour maps and the diagrams of
+//! `cesta diagram`, labelled in DejaVu Sans (rasterised with ab_glyph; tiny-skia draws no text).
 
-use font8x8::{UnicodeFonts, BASIC_FONTS};
+use ab_glyph::{Font, FontRef, GlyphId, PxScale, ScaleFont};
 use std::path::Path;
+use std::sync::OnceLock;
+use tiny_skia::PremultipliedColorU8;
 use tiny_skia::{Color, LineCap, Paint, PathBuilder, Pixmap, Rect, Stroke, StrokeDash, Transform};
 
 /// Line colours for up to eight series (a palette readable on white and by most colour-blind
@@ -17,6 +19,15 @@ pub const PALETTE: [[u8; 3]; 8] = [
     [0, 0, 0],
     [240, 228, 66],
 ];
+
+/// The labels' typeface, DejaVu Sans 2.37 (Bitstream Vera licence: `assets/fonts/LICENSE-DejaVu.txt`).
+const FONT_FILE: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+
+fn font() -> &'static FontRef<'static> {
+    static FONT: OnceLock<FontRef<'static>> = OnceLock::new();
+    // The file is compiled in and parsed by the tests: it cannot be missing or malformed.
+    FONT.get_or_init(|| FontRef::try_from_slice(FONT_FILE).expect("the shipped font parses"))
+}
 
 /// A pixmap being drawn on.
 pub struct Plot {
@@ -69,6 +80,40 @@ impl Plot {
         self.pixmap.stroke_path(&path, &paint(rgb), &stroke, Transform::identity(), None);
     }
 
+    /// A circle's outline, `width` pixels wide.
+    pub fn ring(&mut self, x: f32, y: f32, r: f32, width: f32, rgb: [u8; 3]) {
+        if let Some(path) = PathBuilder::from_circle(x, y, r) {
+            let stroke = Stroke {
+                width,
+                ..Stroke::default()
+            };
+            self.pixmap
+                .stroke_path(&path, &paint(rgb), &stroke, Transform::identity(), None);
+        }
+    }
+
+    /// A filled polygon.
+    pub fn polygon(&mut self, points: &[(f32, f32)], rgb: [u8; 3]) {
+        let mut pb = PathBuilder::new();
+        for (i, &(x, y)) in points.iter().enumerate() {
+            if i == 0 {
+                pb.move_to(x, y);
+            } else {
+                pb.line_to(x, y);
+            }
+        }
+        pb.close();
+        if let Some(path) = pb.finish() {
+            self.pixmap.fill_path(
+                &path,
+                &paint(rgb),
+                tiny_skia::FillRule::Winding,
+                Transform::identity(),
+                None,
+            );
+        }
+    }
+
     /// A filled circle (a data point).
     pub fn dot(&mut self, x: f32, y: f32, r: f32, rgb: [u8; 3]) {
         if let Some(path) = PathBuilder::from_circle(x, y, r) {
@@ -76,24 +121,71 @@ impl Plot {
         }
     }
 
-    /// Text with its top-left corner at (x, y), each font pixel `size` pixels.
+    /// Text with its top-left corner at (x, y), in DejaVu Sans (shipped in `assets/fonts/` under
+    /// its licence) at `size` × 11 pixels to the em: `size` 1 gives capitals 8 pixels tall.
     pub fn text(&mut self, x: f32, y: f32, text: &str, size: f32, rgb: [u8; 3]) {
-        for (i, c) in text.chars().enumerate() {
-            let glyph = BASIC_FONTS.get(c).or_else(|| BASIC_FONTS.get('?')).unwrap_or([0; 8]);
-            for (row, bits) in glyph.iter().enumerate() {
-                for col in 0..8 {
-                    if bits & (1 << col) != 0 {
-                        self.rect(x + (i as f32 * 8.0 + col as f32) * size, y + row as f32 * size, size, size, rgb);
-                    }
-                }
+        let font = font();
+        let scaled = font.as_scaled(PxScale::from(11.0 * size));
+        let mut caret = x;
+        let baseline = y + scaled.ascent() * 0.8;
+        let mut previous: Option<GlyphId> = None;
+        let (w, h) = (self.pixmap.width() as i32, self.pixmap.height() as i32);
+        for c in text.chars() {
+            let id = scaled.glyph_id(c);
+            if let Some(p) = previous {
+                caret += scaled.kern(p, id);
             }
+            let glyph =
+                id.with_scale_and_position(scaled.scale(), ab_glyph::point(caret, baseline));
+            caret += scaled.h_advance(id);
+            previous = Some(id);
+            let Some(outline) = font.outline_glyph(glyph) else {
+                continue;
+            };
+            let bounds = outline.px_bounds();
+            let pixels = self.pixmap.pixels_mut();
+            outline.draw(|gx, gy, coverage| {
+                let (px, py) = (
+                    bounds.min.x as i32 + gx as i32,
+                    bounds.min.y as i32 + gy as i32,
+                );
+                if px < 0 || py < 0 || px >= w || py >= h || coverage <= 0.0 {
+                    return;
+                }
+                let d = &mut pixels[(py * w + px) as usize];
+                let a = coverage.min(1.0);
+                let mix = |src: u8, dst: u8| {
+                    (f32::from(src) * a + f32::from(dst) * (1.0 - a)).round() as u8
+                };
+                let alpha = mix(255, d.alpha());
+                // Premultiplied: an opaque ink over any destination.
+                if let Some(c) = PremultipliedColorU8::from_rgba(
+                    mix(rgb[0], d.red()).min(alpha),
+                    mix(rgb[1], d.green()).min(alpha),
+                    mix(rgb[2], d.blue()).min(alpha),
+                    alpha,
+                ) {
+                    *d = c;
+                }
+            });
         }
     }
 
     /// Width of `text` at `size`.
     #[must_use]
     pub fn text_width(text: &str, size: f32) -> f32 {
-        text.chars().count() as f32 * 8.0 * size
+        let scaled = font().as_scaled(PxScale::from(11.0 * size));
+        let mut width = 0.0;
+        let mut previous: Option<GlyphId> = None;
+        for c in text.chars() {
+            let id = scaled.glyph_id(c);
+            if let Some(p) = previous {
+                width += scaled.kern(p, id);
+            }
+            width += scaled.h_advance(id);
+            previous = Some(id);
+        }
+        width
     }
 
     /// Saves as PNG.

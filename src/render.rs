@@ -173,12 +173,18 @@ where
             for (x, px) in row.iter_mut().enumerate() {
                 let index = y as u64 * width as u64 + x as u64;
                 let mut rng = Rng::for_item(settings.seed, iteration as u64, DOMAIN_CAMERA, index);
+                if crate::record::enabled() {
+                    crate::record::begin_item(index);
+                }
                 let v = f(UVec2::new(x as u32, y as u32), &mut rng, &mut splats, &mut scratch);
                 if valid_sample(v) {
                     *px += v;
                 } else {
                     splats.rejected += 1;
                 }
+            }
+            if crate::record::enabled() {
+                crate::record::end_item();
             }
             flush_rays();
             splats
@@ -230,7 +236,13 @@ where
                 let mut splats = Splats::default();
                 for i in b * LIGHT_BLOCK..((b + 1) * LIGHT_BLOCK).min(count) {
                     let mut rng = Rng::for_item(settings.seed, iteration as u64, DOMAIN_LIGHT, i);
+                    if crate::record::enabled() {
+                        crate::record::begin_item(i);
+                    }
                     f(i, &mut rng, &mut splats);
+                }
+                if crate::record::enabled() {
+                    crate::record::end_item();
                 }
                 flush_rays();
                 splats

@@ -189,7 +189,7 @@ fn count_ray() {
 }
 
 /// The scene.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct Scene {
     pub camera: Camera,
     pub materials: Vec<Material>,
@@ -324,6 +324,12 @@ impl SceneBuilder {
 }
 
 impl Scene {
+    /// The primitives, in BVH order (for drawing the scene: `diagram.rs`).
+    #[must_use]
+    pub fn primitives(&self) -> &[Primitive] {
+        &self.prims
+    }
+
     /// Whether rays test every primitive instead of traversing the BVH (scenes of at most
     /// `bvh::BRUTE_FORCE_MAX` primitives).
     #[must_use]

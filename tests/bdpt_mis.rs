@@ -4,181 +4,42 @@
 //! scheme gives each technique (Georgiev 2012, tech. rep.) is recomputed by replaying that scheme
 //! along the path. The recursive weights must match the direct balance/power weights and sum to 1,
 //! and the direct density of the technique that sampled the path must match the densities the
-//! samplers reported while sampling it.
+//! samplers reported while sampling it. The direct densities are `chapters/03-bdpt/techniques.rs`
+//! (the `techniques` diagram draws them); the replay of the recursive scheme is here.
 
 mod common;
 use cesta::bsdf::{Bsdf, Mode};
 use cesta::chapters::bdpt::{direct_pdf, is_infinite, MisContext, SubpathMis};
+use cesta::chapters::techniques::{FullPath, LightEnd, PathDensities, Surf};
 use cesta::light::{Light, Target};
 use cesta::rng::Rng;
 use cesta::sampling::Heuristic;
-use cesta::scene::{Intersection, Scene};
+use cesta::scene::Scene;
 use common::*;
-use glam::Vec3;
 
-/// The light end of a path: a point (area and point lights) or a direction (infinite lights).
-#[derive(Clone, Copy, Debug)]
-enum LightEnd {
-    /// Position and emission-side normal (any unit vector for point lights).
-    Point(Vec3, Vec3),
-    /// The direction light travels, from the light into the scene.
-    Direction(Vec3),
-}
-
-/// A surface vertex, with the discrete probability of its delta component if it is specular.
-#[derive(Clone, Copy, Debug)]
-struct Surf {
-    hit: Intersection,
-    delta_pdf: Option<f32>,
-}
-
-/// A full path x_0 (light) … x_k (camera), and the densities its sampler reported.
-struct FullPath {
-    light: usize,
-    pick: f32,
-    x0: LightEnd,
-    /// x_1 … x_{k−1}, light to camera.
-    surf: Vec<Surf>,
+/// A path and the densities its sampler reported.
+struct Sampled {
+    path: FullPath,
     /// (s, t) of the technique that sampled it, and the product of the densities reported.
     sampled_by: (usize, usize),
     reported: f64,
 }
 
+/// The direct densities of `chapters/03-bdpt/techniques.rs`, with the renderer's MIS constants
+/// for replaying its recursive weights.
 struct Oracle<'a> {
-    scene: &'a Scene,
-    path: &'a FullPath,
+    d: PathDensities<'a>,
     ctx: MisContext,
 }
 
+impl<'a> std::ops::Deref for Oracle<'a> {
+    type Target = PathDensities<'a>;
+    fn deref(&self) -> &PathDensities<'a> {
+        &self.d
+    }
+}
+
 impl Oracle<'_> {
-    fn k(&self) -> usize {
-        self.path.surf.len() + 1
-    }
-    fn light(&self) -> &Light {
-        &self.scene.lights[self.path.light]
-    }
-    fn pos(&self, i: usize) -> Vec3 {
-        if i == self.k() {
-            self.scene.camera.position
-        } else if i == 0 {
-            match self.path.x0 {
-                LightEnd::Point(p, _) => p,
-                LightEnd::Direction(_) => unreachable!("infinite lights have no position"),
-            }
-        } else {
-            self.path.surf[i - 1].hit.p
-        }
-    }
-    /// Unit direction from x_i to x_j.
-    fn dir(&self, i: usize, j: usize) -> Vec3 {
-        match (self.path.x0, i, j) {
-            (LightEnd::Direction(d), 0, _) => d,
-            (LightEnd::Direction(d), _, 0) => -d,
-            _ => (self.pos(j) - self.pos(i)).normalize(),
-        }
-    }
-    fn dist2(&self, i: usize, j: usize) -> f32 {
-        (self.pos(j) - self.pos(i)).length_squared()
-    }
-    fn is_delta(&self, i: usize) -> bool {
-        (1..self.k()).contains(&i) && self.path.surf[i - 1].delta_pdf.is_some()
-    }
-    /// |cos| at surface vertex x_i (or at the light point x_0) of direction `w`.
-    fn cos(&self, i: usize, w: Vec3) -> f32 {
-        if i == 0 {
-            match (self.light(), self.path.x0) {
-                (Light::Triangle { .. } | Light::Sphere { .. }, LightEnd::Point(_, n)) => n.dot(w).abs(),
-                _ => 1.0,
-            }
-        } else {
-            self.path.surf[i - 1].hit.ng.dot(w).abs()
-        }
-    }
-    fn bsdf(&self, i: usize, from: usize) -> Bsdf<'_> {
-        let h = &self.path.surf[i - 1].hit;
-        Bsdf::new(&self.scene.materials[h.material as usize], h.ng, h.ns, self.dir(i, from)).expect("front side")
-    }
-    /// Solid-angle densities at x_i of going `from` → `to` and back, with Russian roulette.
-    fn pdf_w(&self, i: usize, from: usize, to: usize) -> (f32, f32) {
-        let b = self.bsdf(i, from);
-        let q = b.continuation();
-        match self.path.surf[i - 1].delta_pdf {
-            Some(p) => (q * p, q * p),
-            None => {
-                let e = b.eval(self.dir(i, to), Mode::Radiance);
-                (q * e.pdf_w, q * e.pdf_rev_w)
-            }
-        }
-    }
-    /// Converts a solid-angle density at x_at to the measure of vertex x_to.
-    fn to_measure(&self, pdf_w: f32, at: usize, to: usize) -> f32 {
-        if to == 0 {
-            return match self.light() {
-                Light::Triangle { .. } | Light::Sphere { .. } => pdf_w * self.cos(0, self.dir(0, at)) / self.dist2(at, 0),
-                Light::Background { .. } => pdf_w, // the "vertex" is a direction
-                _ => 0.0,                           // delta lights cannot be hit
-            };
-        }
-        let d2 = if at == 0 && is_infinite(self.light()) { 1.0 } else { self.dist2(at, to) };
-        pdf_w * self.cos(to, self.dir(to, at)) / d2
-    }
-    fn camera_pdf_w(&self, to: usize) -> f32 {
-        let cam = &self.scene.camera;
-        let c = self.dir(self.k(), to).dot(cam.forward);
-        cam.plane_distance * cam.plane_distance / (c * c * c)
-    }
-    /// Emission densities (origin × direction, with the selection probability) toward x_1.
-    fn emission_pdf_w(&self) -> f32 {
-        let n = match self.path.x0 {
-            LightEnd::Point(_, n) => n,
-            LightEnd::Direction(d) => d,
-        };
-        let (pa, pw) = self.light().pdf_le(n, self.dir(0, 1), self.scene.bound_radius);
-        self.path.pick * pa * pw
-    }
-
-    /// p_{s,t}, straight from its definition. t = 1 techniques count `light_paths` samples.
-    fn direct(&self, s: usize) -> f64 {
-        let k = self.k();
-        let t = k + 1 - s;
-        let light = self.light();
-        let area_light = matches!(light, Light::Triangle { .. } | Light::Sphere { .. });
-        if t == 0 || (s == 0 && light.is_delta()) || (s == 1 && t == 1 && !area_light) {
-            return 0.0;
-        }
-        // The connection's endpoints must both be non-specular.
-        if s >= 1 && (self.is_delta(s - 1) || self.is_delta(s)) {
-            return 0.0;
-        }
-        let mut p = 1.0f64;
-        if s >= 1 {
-            p *= (self.path.pick * direct_pdf(light)) as f64;
-        }
-        for i in 1..s {
-            let pw = if i == 1 {
-                let (pa, pw) = match self.path.x0 {
-                    LightEnd::Point(_, n) => light.pdf_le(n, self.dir(0, 1), self.scene.bound_radius),
-                    LightEnd::Direction(d) => light.pdf_le(d, d, self.scene.bound_radius),
-                };
-                // The origin's own density is in p(x_0) already; for infinite lights the disc's is
-                // the area density of the first hit (projected by its cosine).
-                if is_infinite(light) { pa * pw / direct_pdf(light) } else { pw }
-            } else {
-                self.pdf_w(i - 1, i - 2, i).0
-            };
-            p *= self.to_measure(pw, i - 1, i) as f64;
-        }
-        if t == 1 {
-            p *= self.ctx.light_paths as f64;
-        } else {
-            p *= self.to_measure(self.camera_pdf_w(k - 1), k, k - 1) as f64;
-            for j in (s..k - 1).rev() {
-                p *= self.to_measure(self.pdf_w(j + 1, j + 2, j).0, j + 1, j) as f64;
-            }
-        }
-        p
-    }
-
     /// The light subpath's MIS sums at x_{s−1}, replayed with the renderer's update rules.
     fn light_prefix(&self, s: usize) -> SubpathMis {
         let light = self.light();
@@ -263,7 +124,7 @@ impl Oracle<'_> {
 /// Samples a full path: a camera walk of `bounces` vertices, finished either by hitting an emitter
 /// (s = 0) or by light sampling at its last vertex (s = 1). `None` if that fails.
 /// The camera ray goes through `raster`, or a random raster position.
-fn sample_path(scene: &Scene, rng: &mut Rng, bounces: usize, by_hit: bool, raster: Option<glam::Vec2>) -> Option<FullPath> {
+fn sample_path(scene: &Scene, rng: &mut Rng, bounces: usize, by_hit: bool, raster: Option<glam::Vec2>) -> Option<Sampled> {
     let cam = &scene.camera;
     let raster = raster.unwrap_or_else(|| glam::Vec2::new(rng.uniform() * cam.width as f32, rng.uniform() * cam.height as f32));
     let d = cam.direction(raster);
@@ -311,7 +172,7 @@ fn sample_path(scene: &Scene, rng: &mut Rng, bounces: usize, by_hit: bool, raste
         };
         surf.reverse();
         let t = surf.len() + 2;
-        return Some(FullPath { light: li, pick: scene.light_pmf(li as u32), x0, surf, sampled_by: (0, t), reported });
+        return Some(Sampled { path: FullPath { light: li, pick: scene.light_pmf(li as u32), x0, surf }, sampled_by: (0, t), reported });
     }
     let last = surf.last()?;
     if last.delta_pdf.is_some() {
@@ -335,7 +196,7 @@ fn sample_path(scene: &Scene, rng: &mut Rng, bounces: usize, by_hit: bool, raste
     reported *= (pick * if is_infinite(light) { ls.pdf_w } else { ls.pdf_a }) as f64;
     surf.reverse();
     let t = surf.len() + 1;
-    Some(FullPath { light: li, pick, x0, surf, sampled_by: (1, t), reported })
+    Some(Sampled { path: FullPath { light: li, pick, x0, surf }, sampled_by: (1, t), reported })
 }
 
 fn check_scene(name: &str) {
@@ -353,20 +214,22 @@ fn check_scene(name: &str) {
             let em = scene.lights[li].sample_le(rng.uniform2(), rng.uniform2(), scene.bound_centre, scene.bound_radius)?;
             Some(scene.camera.project(em.origin)?.raster)
         });
-        let Some(path) = sample_path(&scene, &mut rng, bounces, by_hit, aim.flatten()) else { continue };
+        let Some(sampled) = sample_path(&scene, &mut rng, bounces, by_hit, aim.flatten()) else { continue };
         for heuristic in [Heuristic::Balance, Heuristic::Power] {
-            let o = Oracle { scene: &scene, path: &path, ctx: MisContext::connections_only(heuristic, 4096.0) };
+            let path = &sampled.path;
+            let ctx = MisContext::connections_only(heuristic, 4096.0);
+            let o = Oracle { d: PathDensities { scene: &scene, path, light_paths: ctx.light_paths }, ctx };
             let k = o.k();
             let direct: Vec<f64> = (0..=k + 1).map(|s| o.direct(s)).collect();
             // The sampler's reported density is the direct density of its technique.
-            let (s0, _) = path.sampled_by;
-            let rel = (direct[s0] - path.reported).abs() / path.reported;
+            let (s0, _) = sampled.sampled_by;
+            let rel = (direct[s0] - sampled.reported).abs() / sampled.reported;
             if rel >= 1e-3 {
                 for v in &path.surf {
                     eprintln!("  vertex at {} material {} delta {:?} ng {} ns {}", v.hit.p, scene.materials[v.hit.material as usize].name, v.delta_pdf, v.hit.ng, v.hit.ns);
                 }
             }
-            assert!(rel < 1e-3, "{name}: p_{s0} direct {} vs reported {}", direct[s0], path.reported);
+            assert!(rel < 1e-3, "{name}: p_{s0} direct {} vs reported {}", direct[s0], sampled.reported);
             let beta = if heuristic == Heuristic::Power { 2 } else { 1 };
             let total: f64 = direct.iter().map(|p| p.powi(beta)).sum();
             let mut sum = 0.0;
@@ -380,7 +243,7 @@ fn check_scene(name: &str) {
                     (got - expected).abs() < 2e-3 * expected.max(1e-3),
                     "{name}, {heuristic:?}, k = {k}, (s, t) = ({s}, {}), sampled by {:?}: recursive weight {got}, direct {expected}; densities {direct:?}",
                     k + 1 - s,
-                    path.sampled_by
+                    sampled.sampled_by
                 );
                 sum += got;
             }

@@ -25,6 +25,7 @@ use crate::film::Frame;
 use crate::geometry::NO_PRIM;
 use crate::math::offset_ray_origin;
 use crate::render::{for_each_light_path, Algorithm, AlgorithmEntry, Settings, Splats};
+use crate::record::{self, Event, Join, LightEnd, Side};
 use crate::rng::Rng;
 use crate::scene::Scene;
 
@@ -55,6 +56,11 @@ impl LightTracer {
         let Some(em) = light.sample_le(u_pos, u_dir, scene.bound_centre, scene.bound_radius) else {
             return;
         };
+        record::record(|| {
+            let infinite = matches!(light, crate::light::Light::Directional { .. } | crate::light::Light::Background { .. });
+            let normal = if infinite { em.dir } else { em.surface.map_or(em.dir, |(_, n, _)| n) };
+            Event::LightStart(LightEnd { light: li as u32, pick: pmf, point: em.origin, normal, infinite })
+        });
         // The light's own surface seen by the camera (s = 1, t = 1): only area lights have one.
         if let Some((err, n, prim)) = em.surface {
             if let Some(pr) = camera.project(em.origin) {
@@ -65,6 +71,7 @@ impl LightTracer {
                         let le = light.emitted(n, pr.to_camera);
                         let v = le * (cos_l * pr.image_to_solid_angle / (pr.distance * pr.distance * pmf * em.pdf_a * paths));
                         splats.add(pr.pixel, v);
+                        record::record(|| Event::Joined { join: Join::CameraSplat, s: 1, t: 1, light_point: em.origin, camera_point: camera.position, end: None, weight: 1.0, value: v, pixel: pr.pixel });
                     }
                 }
             }
@@ -72,8 +79,9 @@ impl LightTracer {
         let mut beta = em.weight / pmf;
         let mut ray = em.ray();
         // The vertex after k segments connects to the camera with one more: k < max_length.
-        for _k in 1..settings.max_length {
+        for k in 1..settings.max_length {
             let Some(hit) = scene.intersect(&ray) else { break };
+            record::vertex(scene, Side::Light, &hit);
             let Some(bsdf) = Bsdf::new(&scene.materials[hit.material as usize], hit.ng, hit.ns, hit.wo) else {
                 break;
             };
@@ -89,6 +97,7 @@ impl LightTracer {
                         if scene.segment_clear(o, camera.position, [hit.prim, NO_PRIM]) {
                             let v = beta * e.f_cos * (pr.image_to_solid_angle / (pr.distance * pr.distance * paths));
                             splats.add(pr.pixel, v);
+                            record::record(|| Event::Joined { join: Join::CameraSplat, s: k + 1, t: 1, light_point: hit.p, camera_point: camera.position, end: None, weight: 1.0, value: v, pixel: pr.pixel });
                         }
                     }
                 }

@@ -42,6 +42,7 @@ use crate::film::Frame;
 use crate::geometry::{Ray, NO_PRIM};
 use crate::light::{Light, Target};
 use crate::math::offset_ray_origin;
+use crate::record::{self, Event, Join, LightEnd, Side};
 use crate::render::{for_each_pixel_splatting, Algorithm, AlgorithmEntry, Settings, Splats, DOMAIN_LIGHT};
 use crate::rng::Rng;
 use crate::sampling::{uniform_sphere_pdf, Heuristic};
@@ -283,6 +284,11 @@ pub fn trace_light_subpath<'a>(
     let (u_pos, u_dir) = (rng.uniform2(), rng.uniform2());
     let em = light.sample_le(u_pos, u_dir, scene.bound_centre, scene.bound_radius)?;
     let origin = LightOrigin { light: li, pick, point: em.origin, surface: em.surface, pdf_a: em.pdf_a };
+    record::record(|| {
+        let infinite = is_infinite(light);
+        let normal = if infinite { em.dir } else { em.surface.map_or(em.dir, |(_, n, _)| n) };
+        Event::LightStart(LightEnd { light: li as u32, pick, point: em.origin, normal, infinite })
+    });
     let delta = em.delta_position || em.delta_direction;
     let mut mis = ctx.light_start(pick * direct_pdf(light), pick * em.pdf_a * em.pdf_w, em.cos, delta);
     let infinite = is_infinite(light);
@@ -294,6 +300,7 @@ pub fn trace_light_subpath<'a>(
         let Some(bsdf) = Bsdf::new(&scene.materials[hit.material as usize], hit.ng, hit.ns, hit.wo) else {
             break;
         };
+        record::record(|| Event::Vertex { side: Side::Light, hit, delta: bsdf.is_delta() });
         let dist2 = (length > 1 || !infinite).then(|| (hit.p - prev).length_squared());
         ctx.arrive(&mut mis, dist2, hit.wo.dot(hit.ng).abs());
         if !bsdf.is_delta() {
@@ -340,6 +347,10 @@ fn wanted(settings: &Settings, s: u32, t: u32) -> Option<bool> {
     }
 }
 
+/// More techniques at a non-specular camera vertex z_j: `(hit, bsdf, mis, j, q, beta)`, with the
+/// camera subpath's MIS sums, survival probability and throughput; returns what the film receives.
+pub type ExtraTechniques<'e> = dyn FnMut(&Intersection, &Bsdf, &SubpathMis, u32, f32, Vec3) -> Vec3 + 'e;
+
 pub struct Bdpt {
     /// The scene has emitters a ray can hit (else s = 0 is not looked for).
     pub hittable_lights: bool,
@@ -375,7 +386,7 @@ impl Bdpt {
         splats: &mut Splats,
     ) -> Vec3 {
         self.light_subpath(scene, settings, ctx, light_rng, light_vertices, splats);
-        self.camera_subpath(scene, settings, ctx, raster, cam_rng, light_vertices, &mut |_, _, _, _, _| Vec3::ZERO)
+        self.camera_subpath(scene, settings, ctx, raster, cam_rng, light_vertices, &mut |_, _, _, _, _, _| Vec3::ZERO)
     }
 
     /// The light half of a sample: traces the light subpath into `light_vertices` (its non-specular
@@ -409,6 +420,17 @@ impl Bdpt {
                 let o = offset_ray_origin(v.hit.p, v.hit.err, v.hit.ng, pr.to_camera);
                 if scene.segment_clear(o, camera.position, [v.hit.prim, NO_PRIM]) {
                     splats.add(pr.pixel, value);
+                    record::record(|| Event::Joined {
+                        join: Join::CameraSplat,
+                        s: v.length + 1,
+                        t: 1,
+                        light_point: v.hit.p,
+                        camera_point: camera.position,
+                        end: None,
+                        weight: weight(w, weighted),
+                        value,
+                        pixel: pr.pixel,
+                    });
                 }
             });
             // (1, 1): the light's own surface point seen by the pinhole.
@@ -420,7 +442,8 @@ impl Bdpt {
 
     /// The camera half of a sample: the camera subpath with its s = 0, s = 1 and s ≥ 2 techniques,
     /// joined to `light_vertices` (this sample's light subpath). At every non-specular camera vertex
-    /// `extra(hit, bsdf, mis, j, q)` may add more (VCM's merges); BDPT adds nothing.
+    /// `extra(hit, bsdf, mis, j, q, beta)` may add more (VCM's merges), `beta` being the camera
+    /// subpath's throughput; BDPT adds nothing.
     #[allow(clippy::too_many_arguments)]
     pub fn camera_subpath(
         &self,
@@ -430,7 +453,7 @@ impl Bdpt {
         raster: glam::Vec2,
         cam_rng: &mut Rng,
         light_vertices: &[PathVertex],
-        extra: &mut dyn FnMut(&Intersection, &Bsdf, &SubpathMis, u32, f32) -> Vec3,
+        extra: &mut ExtraTechniques,
     ) -> Vec3 {
         let (max, only) = (settings.max_length, settings.technique);
         let wants = |s, t| wanted(settings, s, t);
@@ -470,10 +493,18 @@ impl Bdpt {
                         let (pa, pw) = light.pdf_le(Vec3::ZERO, -ray.d, scene.bound_radius);
                         ctx.weight_emitter_hit(&mis, pick * direct_pdf(light), pick * pa * pw)
                     };
-                    l += beta * light.emitted(Vec3::ZERO, ray.d) * weight(emitter_weight(w, specular), weighted);
+                    let w = weight(emitter_weight(w, specular), weighted);
+                    let value = beta * light.emitted(Vec3::ZERO, ray.d) * w;
+                    l += value;
+                    if record::enabled() {
+                        let far = prev + ray.d * (2.0 * scene.bound_radius);
+                        let end = LightEnd { light: bg, pick: scene.light_pmf(bg), point: far, normal: -ray.d, infinite: true };
+                        record::camera_join(Join::EmitterHit, 0, t, far, prev, Some(end), w, value);
+                    }
                 }
                 break;
             };
+            record::vertex(scene, Side::Camera, &hit);
             let cos_in = hit.wo.dot(hit.ng).abs();
             ctx.arrive(&mut mis, Some((hit.p - prev).length_squared()), cos_in);
             // s = 0: the vertex is on an emitter.
@@ -485,7 +516,10 @@ impl Bdpt {
                         let pick = scene.light_pmf(li);
                         let (pa, pw) = light.pdf_le(hit.ng, hit.wo, scene.bound_radius);
                         let w = ctx.weight_emitter_hit(&mis, pick * direct_pdf(light), pick * pa * pw);
-                        l += beta * le * weight(emitter_weight(w, specular), weighted);
+                        let w = weight(emitter_weight(w, specular), weighted);
+                        l += beta * le * w;
+                        let end = LightEnd { light: li, pick, point: hit.p, normal: hit.ng, infinite: false };
+                        record::camera_join(Join::EmitterHit, 0, t, hit.p, hit.p, Some(end), w, beta * le * w);
                     }
                 }
             }
@@ -506,7 +540,11 @@ impl Bdpt {
                     let (li, pick) = scene.light_distribution.sample(cam_rng.uniform());
                     let u = cam_rng.uniform2();
                     if let Some(weighted) = wants(1, t) {
-                        l += beta * self.light_sample(scene, ctx, &mis, &hit, &bsdf, q, li, pick, u, weighted);
+                        let (value, w, end) = self.light_sample(scene, ctx, &mis, &hit, &bsdf, q, li, pick, u, weighted);
+                        l += beta * value;
+                        if let Some(end) = end.filter(|_| value != Vec3::ZERO) {
+                            record::camera_join(Join::LightSample, 1, t, end.point, hit.p, Some(end), w, beta * value);
+                        }
                     }
                 }
                 // s ≥ 2: join z_j to every stored y_i; s = i + 1, k = i + j + 1 ≤ max.
@@ -515,12 +553,16 @@ impl Bdpt {
                         break; // stored in order of length
                     }
                     if let Some(weighted) = wants(y.length + 1, t) {
-                        l += beta * self.connect(scene, ctx, y, &mis, &hit, &bsdf, q, weighted);
+                        let (value, w) = self.connect(scene, ctx, y, &mis, &hit, &bsdf, q, weighted);
+                        l += beta * value;
+                        if value != Vec3::ZERO {
+                            record::camera_join(Join::Connection, y.length + 1, t, y.hit.p, hit.p, None, w, beta * value);
+                        }
                     }
                 }
             }
             if !bsdf.is_delta() {
-                l += beta * extra(&hit, &bsdf, &mis, j, q);
+                l += extra(&hit, &bsdf, &mis, j, q, beta);
                 specular = false;
             }
             if j == camera_segments {
@@ -550,18 +592,29 @@ impl Bdpt {
         let origin = offset_ray_origin(o.point, err, n, pr.to_camera);
         if scene.segment_clear(origin, scene.camera.position, [prim, NO_PRIM]) {
             splats.add(pr.pixel, value);
+            record::record(|| Event::Joined {
+                join: Join::CameraSplat,
+                s: 1,
+                t: 1,
+                light_point: o.point,
+                camera_point: scene.camera.position,
+                end: Some(LightEnd { light: o.light as u32, pick: o.pick, point: o.point, normal: n, infinite: false }),
+                weight: w,
+                value,
+                pixel: pr.pixel,
+            });
         }
     }
 
     /// s = 1 at camera vertex `hit` (MIS sums `mis`, BSDF `bsdf`, survival `q`): light `li`, chosen
     /// with probability `pick`, sampled with `u`.
     #[allow(clippy::too_many_arguments)]
-    fn light_sample(&self, scene: &Scene, ctx: &MisContext, mis: &SubpathMis, hit: &Intersection, bsdf: &Bsdf, q: f32, li: usize, pick: f32, u: glam::Vec2, weighted: bool) -> Vec3 {
+    fn light_sample(&self, scene: &Scene, ctx: &MisContext, mis: &SubpathMis, hit: &Intersection, bsdf: &Bsdf, q: f32, li: usize, pick: f32, u: glam::Vec2, weighted: bool) -> (Vec3, f32, Option<LightEnd>) {
         let light = &scene.lights[li];
-        let Some(ls) = light.sample_li(hit.p, u) else { return Vec3::ZERO };
+        let Some(ls) = light.sample_li(hit.p, u) else { return (Vec3::ZERO, 0.0, None) };
         let e = bsdf.eval(ls.wi, Mode::Radiance);
         if e.f_cos.max_element() <= 0.0 {
-            return Vec3::ZERO;
+            return (Vec3::ZERO, 0.0, None);
         }
         let w = if weighted {
             // The light's normal at the sample, for its emission density toward the receiver.
@@ -578,25 +631,34 @@ impl Bdpt {
             1.0
         };
         let value = e.f_cos * ls.value * (w / pick);
-        if scene.unoccluded(hit, ls.wi, &ls.target) { value } else { Vec3::ZERO }
+        if !scene.unoccluded(hit, ls.wi, &ls.target) {
+            return (Vec3::ZERO, w, None);
+        }
+        let end = match ls.target {
+            Target::Surface { p, n, .. } => LightEnd { light: li as u32, pick, point: p, normal: n, infinite: false },
+            Target::Point(p) => LightEnd { light: li as u32, pick, point: p, normal: -ls.wi, infinite: false },
+            Target::Infinite => LightEnd { light: li as u32, pick, point: hit.p + ls.wi * (2.0 * scene.bound_radius), normal: -ls.wi, infinite: true },
+        };
+        (value, w, Some(end))
     }
 
-    /// s ≥ 2: light vertex `y` joined to camera vertex `hit` (BSDF `bsdf`, survival `q`).
+    /// s ≥ 2: light vertex `y` joined to camera vertex `hit` (BSDF `bsdf`, survival `q`): the value
+    /// and its MIS weight.
     #[allow(clippy::too_many_arguments)]
-    fn connect(&self, scene: &Scene, ctx: &MisContext, y: &PathVertex, mis: &SubpathMis, hit: &Intersection, bsdf: &Bsdf, q: f32, weighted: bool) -> Vec3 {
+    fn connect(&self, scene: &Scene, ctx: &MisContext, y: &PathVertex, mis: &SubpathMis, hit: &Intersection, bsdf: &Bsdf, q: f32, weighted: bool) -> (Vec3, f32) {
         let v = y.hit.p - hit.p;
         let d2 = v.length_squared();
         if !(d2 > 0.0) {
-            return Vec3::ZERO;
+            return (Vec3::ZERO, 0.0);
         }
         let dir = v / d2.sqrt();
         let ec = bsdf.eval(dir, Mode::Radiance);
         if ec.f_cos.max_element() <= 0.0 {
-            return Vec3::ZERO;
+            return (Vec3::ZERO, 0.0);
         }
         let el = y.bsdf.eval(-dir, Mode::Importance);
         if el.f_cos.max_element() <= 0.0 {
-            return Vec3::ZERO;
+            return (Vec3::ZERO, 0.0);
         }
         let w = if weighted {
             let ql = y.bsdf.continuation();
@@ -608,7 +670,7 @@ impl Bdpt {
         };
         let value = y.beta * ec.f_cos * el.f_cos * (w / d2);
         let target = Target::Surface { p: y.hit.p, err: y.hit.err, n: y.hit.ng, prim: y.hit.prim };
-        if scene.unoccluded(hit, dir, &target) { value } else { Vec3::ZERO }
+        if scene.unoccluded(hit, dir, &target) { (value, w) } else { (Vec3::ZERO, w) }
     }
 }
 

@@ -50,7 +50,7 @@ pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "ppm",
     chapter: "08-progressive-photon-mapping",
     summary: "progressive photon mapping: measurement points, photon passes, shrinking radii",
-    new: |_, _| Box::new(ProgressivePhotonMapping { state: Mutex::new(None) }),
+    new: |_, _| Box::new(ProgressivePhotonMapping::new()),
 };
 
 /// The fraction of new photons kept per pass (Hachisuka et al. 2008 use 0.7; 2/3 is common).
@@ -141,6 +141,27 @@ fn camera_pass(scene: &Scene, settings: &Settings) -> State {
     let emitted = per_pixel.iter().map(|(_, e)| *e).collect();
     let points = per_pixel.into_iter().filter_map(|(p, _)| p).collect();
     State { points, emitted, photons_emitted: 0 }
+}
+
+impl ProgressivePhotonMapping {
+    /// A new render, without its camera pass yet.
+    #[must_use]
+    pub fn new() -> Self {
+        ProgressivePhotonMapping { state: Mutex::new(None) }
+    }
+
+    /// The measurement points as they stand after the iterations run so far (for the `ppm`
+    /// diagram: the radii shrinking from iteration to iteration).
+    #[must_use]
+    pub fn points(&self) -> Vec<MeasurementPoint> {
+        self.state.lock().unwrap_or_else(|e| e.into_inner()).as_ref().map_or_else(Vec::new, |s| s.points.clone())
+    }
+}
+
+impl Default for ProgressivePhotonMapping {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 impl Algorithm for ProgressivePhotonMapping {

@@ -48,6 +48,7 @@ use crate::geometry::Ray;
 use crate::render::{for_each_light_path, for_each_pixel_splatting, Algorithm, AlgorithmEntry, Settings, Splats};
 use crate::rng::Rng;
 use crate::scene::{Intersection, Scene};
+use crate::record::{self, Join};
 use glam::{Vec2, Vec3};
 use std::f32::consts::PI;
 use std::sync::Mutex;
@@ -167,14 +168,15 @@ impl<'a> LightVertices<'a> {
     /// Vertex merging at camera vertex z_j (`hit`, with `bsdf`, survival probability `q` and MIS
     /// sums `mis`): every light vertex y_i within r of it, of any path, with i + j ≤ `max`
     /// segments, MIS-weighted (tech. rep. (37)–(39)) and normalised by 1/(π r² N_light). Returns the
-    /// estimate without the camera subpath's throughput.
-    #[allow(clippy::too_many_arguments)]
+    /// estimate times the camera subpath's throughput `beta`, as the film receives it.
     #[must_use]
-    pub fn merge(&self, ctx: &MisContext, hit: &Intersection, bsdf: &Bsdf, mis: &SubpathMis, j: u32, q: f32, max: u32) -> Vec3 {
+    #[allow(clippy::too_many_arguments)]
+    pub fn merge(&self, ctx: &MisContext, hit: &Intersection, bsdf: &Bsdf, mis: &SubpathMis, j: u32, q: f32, beta: Vec3, max: u32) -> Vec3 {
         let Some(search) = &self.search else { return Vec3::ZERO };
         let h = ctx.heuristic;
         let ns = bsdf.shading_normal();
         let mut sum = Vec3::ZERO;
+        let norm = PI * self.r2 * ctx.light_paths;
         let mut visit = |y: &MergeVertex| {
             if y.length + j > max {
                 return;
@@ -196,12 +198,13 @@ impl<'a> LightVertices<'a> {
             let w_camera = mis.d_vcm * ctx.vc_weight + mis.d_vm * h.mis(q * e.pdf_rev_w);
             let w = 1.0 / (w_light + 1.0 + w_camera);
             sum += y.beta * e.f_cos * (w / cos);
+            record::camera_join(Join::Merge, y.length + 1, j + 1, y.position, hit.p, None, w, beta * y.beta * e.f_cos * (w / (cos * norm)));
         };
         match search {
             Search::Tree(t, records) => t.within(hit.p, self.r2, |p, _| visit(&records[u32::from_le_bytes(p.flux) as usize])),
             Search::Grid(g) => g.within(hit.p, |y, _| visit(y)),
         }
-        sum / (PI * self.r2 * ctx.light_paths)
+        beta * sum / norm
     }
 }
 
@@ -238,9 +241,13 @@ impl Bpm {
                 }
                 break;
             };
+            record::vertex(scene, record::Side::Camera, &hit);
             ctx.arrive(&mut mis, Some((hit.p - prev).length_squared()), hit.wo.dot(hit.ng).abs());
             if let (Some(li), true, true) = (hit.light(), specular, self.hittable_lights) {
-                l += beta * scene.lights[li as usize].emitted(hit.ng, hit.wo);
+                let value = beta * scene.lights[li as usize].emitted(hit.ng, hit.wo);
+                l += value;
+                let end = record::LightEnd { light: li, pick: scene.light_pmf(li), point: hit.p, normal: hit.ng, infinite: false };
+                record::camera_join(Join::EmitterHit, 0, j + 1, hit.p, hit.p, Some(end), 1.0, value);
             }
             if j == max {
                 break;
@@ -253,7 +260,7 @@ impl Bpm {
                 break;
             }
             if !bsdf.is_delta() {
-                l += beta * lights.merge(ctx, &hit, &bsdf, &mis, j, q, max);
+                l += lights.merge(ctx, &hit, &bsdf, &mis, j, q, beta, max);
                 specular = false;
             }
             let Some(next) = extend(ctx, &bsdf, &hit, q, Mode::Radiance, rng, &mut mis, &mut beta) else { break };

@@ -98,7 +98,7 @@ impl Algorithm for Vcm {
         for_each_pixel_splatting(settings, iteration, frame, || (), |px, rng, _, _| {
             let own = lights.path((px.y * scene.camera.width + px.x) as usize);
             let raster = px.as_vec2() + rng.uniform2();
-            let mut merge = |hit: &Intersection, bsdf: &Bsdf, mis: &SubpathMis, j, q| lights.merge(&ctx, hit, bsdf, mis, j, q, max);
+            let mut merge = |hit: &Intersection, bsdf: &Bsdf, mis: &SubpathMis, j, q, beta| lights.merge(&ctx, hit, bsdf, mis, j, q, beta, max);
             self.bdpt.camera_subpath(scene, settings, &ctx, raster, rng, own, &mut merge)
         });
     }

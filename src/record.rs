@@ -1,0 +1,146 @@
+//! The recorder: what an integrator did for chosen pixels or light paths, kept for the diagrams of
+//! `cesta diagram` (chapter pages draw the very paths the renderer traced) and for the tests that
+//! re-evaluate them.
+//!
+//! It is off by default and then costs one relaxed atomic load per recording site. On, the render
+//! loops mark the item they work on (a pixel index y·width + x, or a light path's index: VCM's light
+//! path i belongs to pixel i) and every event of a focused item is stored in order. [`recorded`] runs
+//! a render on the calling thread alone, so the events come in the order the integrator made them.
+
+use crate::bsdf::Bsdf;
+use crate::scene::{Intersection, Scene};
+use glam::Vec3;
+use std::cell::{Cell, RefCell};
+use std::collections::BTreeSet;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Which subpath a vertex belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    Camera,
+    Light,
+}
+
+/// The light end of a path: the light's index and selection probability, and the point on it with
+/// its normal (for an infinite light, `normal` is the direction the light travels, into the scene).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightEnd {
+    pub light: u32,
+    pub pick: f32,
+    pub point: Vec3,
+    pub normal: Vec3,
+    pub infinite: bool,
+}
+
+/// How a technique joined the two ends of a path.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Join {
+    /// s = 0: the camera subpath hit an emitter (or left for the background).
+    EmitterHit,
+    /// s = 1: a light point sampled from a camera vertex (next-event estimation).
+    LightSample,
+    /// s ≥ 2, t ≥ 2: a shadow ray between a light vertex and a camera vertex.
+    Connection,
+    /// t = 1: a light vertex connected to the pinhole and splatted.
+    CameraSplat,
+    /// A camera vertex merged with a light vertex within the merging radius (chapters 9–10).
+    Merge,
+}
+
+/// One thing the integrator did.
+#[derive(Clone, Copy, Debug)]
+pub enum Event {
+    /// A light subpath starts at `end` (its vertex y₀).
+    LightStart(LightEnd),
+    /// The next surface vertex of a subpath (specular ones too), in order from its start.
+    Vertex { side: Side, hit: Intersection, delta: bool },
+    /// A technique's contribution: `value` is what the film received (MIS weight `weight`
+    /// included, camera throughput included) at `pixel`. `light_point` and `camera_point` are the
+    /// joined vertices (for merges, the light vertex and the camera vertex it was merged at; for
+    /// s = 0 and s = 1, the point on the light). `end` is the light end for s = 0 and s = 1. `pixel`
+    /// is the film index y·width + x.
+    Joined { join: Join, s: u32, t: u32, light_point: Vec3, camera_point: Vec3, end: Option<LightEnd>, weight: f32, value: Vec3, pixel: u32 },
+}
+
+/// Recorders active in this process (threads that record); 0 makes every site a no-op.
+static ON: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    /// This thread's focus (empty: not recording) and store.
+    static FOCUS: RefCell<BTreeSet<u64>> = const { RefCell::new(BTreeSet::new()) };
+    static STORE: RefCell<Vec<(u64, Event)>> = const { RefCell::new(Vec::new()) };
+    static ITEM: Cell<Option<u64>> = const { Cell::new(None) };
+}
+
+/// Whether any recorder is on (cheap: the check every recording site makes first).
+#[inline]
+#[must_use]
+pub fn enabled() -> bool {
+    ON.load(Ordering::Relaxed) > 0
+}
+
+/// Runs `f` on this thread alone (a one-thread rayon pool made of the calling thread, so the render
+/// loops' parallel iterators stay here), recording the events of the items in `focus`. Returns `f`'s
+/// result and the events as (item, event), in the order they were made. Other threads, such as
+/// other tests' renders, are not recorded.
+pub fn recorded<R: Send>(focus: impl IntoIterator<Item = u64>, f: impl FnOnce() -> R + Send) -> (R, Vec<(u64, Event)>) {
+    FOCUS.with(|x| *x.borrow_mut() = focus.into_iter().collect());
+    STORE.with(|x| x.borrow_mut().clear());
+    ON.fetch_add(1, Ordering::SeqCst);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).use_current_thread().build();
+    let r = match pool {
+        Ok(pool) => pool.install(f),
+        Err(_) => f(),
+    };
+    ON.fetch_sub(1, Ordering::SeqCst);
+    FOCUS.with(|x| x.borrow_mut().clear());
+    ITEM.with(|c| c.set(None));
+    (r, STORE.with(|x| std::mem::take(&mut *x.borrow_mut())))
+}
+
+/// The render loops call this before each item when recording (see [`enabled`]).
+pub fn begin_item(item: u64) {
+    let focused = FOCUS.with(|x| x.borrow().contains(&item));
+    ITEM.with(|c| c.set(focused.then_some(item)));
+}
+
+/// Ends the current item (after a loop, so stray events are not attributed to it).
+pub fn end_item() {
+    ITEM.with(|c| c.set(None));
+}
+
+/// The item being recorded on this thread, if it is focused.
+#[must_use]
+pub fn current_item() -> Option<u64> {
+    ITEM.with(Cell::get)
+}
+
+/// Records the event `f` makes, if this thread records and its current item is focused.
+#[inline]
+pub fn record(f: impl FnOnce() -> Event) {
+    if enabled() {
+        if let Some(item) = ITEM.with(Cell::get) {
+            let e = f();
+            STORE.with(|x| x.borrow_mut().push((item, e)));
+        }
+    }
+}
+
+/// Records a surface vertex of a subpath (its BSDF decides whether it is specular).
+#[inline]
+pub fn vertex(scene: &Scene, side: Side, hit: &Intersection) {
+    record(|| {
+        let delta = Bsdf::new(&scene.materials[hit.material as usize], hit.ng, hit.ns, hit.wo).is_some_and(|b| b.is_delta());
+        Event::Vertex { side, hit: *hit, delta }
+    });
+}
+
+/// Records a camera-side technique's contribution (its pixel is the item being rendered).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn camera_join(join: Join, s: u32, t: u32, light_point: Vec3, camera_point: Vec3, end: Option<LightEnd>, weight: f32, value: Vec3) {
+    record(|| {
+        let pixel = current_item().unwrap_or(0) as u32;
+        Event::Joined { join, s, t, light_point, camera_point, end, weight, value, pixel }
+    });
+}
