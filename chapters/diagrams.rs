@@ -95,7 +95,7 @@ pub fn diagram(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
 fn record_items(scene: &Scene, settings: &Settings, algo: &str, focus: Vec<u64>) -> Result<Vec<(u64, Event)>, String> {
     let entry = crate::chapters::find(algo).ok_or_else(|| format!("unknown algorithm `{algo}`"))?;
     let a = (entry.new)(scene, settings);
-    let (_, events) = record::recorded(focus, || render_observed(scene, a.as_ref(), settings, Stop::Iterations(1), false, None, &mut |_, _| {}));
+    let (_, events) = record::recorded(focus, || render_observed(scene, a.as_ref(), settings, Stop::Iterations(1), false, None, &mut |_, _| {}))?;
     Ok(events)
 }
 
@@ -189,23 +189,32 @@ fn group(events: Vec<(u64, Event)>) -> std::collections::BTreeMap<u64, Vec<Event
     m
 }
 
-/// The items to record: one pixel, or `n` spread over the image (light paths 0 … n−1 for `lt`).
-fn focus(scene: &Scene, o: &DiagramOptions, light_paths: bool) -> Vec<u64> {
-    match o.paths {
-        Some(n) if light_paths => (0..u64::from(n)).collect(),
-        Some(n) => {
-            // Spread over the middle 70 % of the image (its edges may see the outside of the box):
-            // evenly across, and down by the golden ratio's fractions.
-            let (w, h) = (scene.camera.width as f32, scene.camera.height as f32);
-            (0..n.max(1))
-                .map(|i| {
-                    let x = w * (0.15 + 0.7 * (i as f32 + 0.5) / n.max(1) as f32);
-                    let y = h * (0.15 + 0.7 * (0.5 + i as f32 * 0.618_034).fract());
-                    pixel_index(scene, UVec2::new((x as u32).min(scene.camera.width - 1), (y as u32).min(scene.camera.height - 1)))
-                })
-                .collect()
-        }
-        None => vec![pixel_index(scene, o.pixel.unwrap_or_else(|| default_pixel(scene)))],
+/// `n` pixels spread over the middle 70 % of the image (its edges may see the outside of the
+/// box): evenly across, and down by the golden ratio's fractions.
+fn spread(scene: &Scene, n: u32) -> Vec<u64> {
+    let (w, h) = (scene.camera.width as f32, scene.camera.height as f32);
+    (0..n)
+        .map(|i| {
+            let x = w * (0.15 + 0.7 * (i as f32 + 0.5) / n as f32);
+            let y = h * (0.15 + 0.7 * (0.5 + i as f32 * 0.618_034).fract());
+            pixel_index(scene, UVec2::new((x as u32).min(scene.camera.width - 1), (y as u32).min(scene.camera.height - 1)))
+        })
+        .collect()
+}
+
+/// The most samples or light paths `--paths` draws (more would not be legible).
+pub const MAX_PATHS: u32 = 64;
+
+/// The items to record: one pixel, or `n` spread over the image (light paths 0 … n−1 for `lt`,
+/// which has no pixel samples: 4 by default).
+fn focus(scene: &Scene, o: &DiagramOptions, light_paths: bool) -> Result<Vec<u64>, String> {
+    match (o.paths, light_paths) {
+        (Some(n), _) if n == 0 || n > MAX_PATHS => Err(format!("--paths {n}: give 1 to {MAX_PATHS}")),
+        (Some(_), _) if o.pixel.is_some() => Err("give --pixel or --paths, not both".into()),
+        (None, true) if o.pixel.is_some() => Err("lt traces light paths, not pixel samples: give --paths N instead of --pixel".into()),
+        (n, true) => Ok((0..u64::from(n.unwrap_or(4))).collect()),
+        (Some(n), false) => Ok(spread(scene, n)),
+        (None, false) => Ok(vec![pixel_index(scene, o.pixel.unwrap_or_else(|| default_pixel(scene)))]),
     }
 }
 
@@ -214,10 +223,10 @@ fn paths(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
     if !["pt", "lt", "bdpt", "bpm", "vcm"].contains(&algo) {
         return Err(format!("`--kind paths` draws the paths of pt, lt, bdpt, bpm or vcm, not `{algo}`"));
     }
-    let events = record_items(scene, &o.settings, algo, focus(scene, o, algo == "lt"))?;
+    let events = record_items(scene, &o.settings, algo, focus(scene, o, algo == "lt")?)?;
     let proj = Projection::new(scene, o.view.unwrap_or(View::Side));
     let what = match (o.paths, algo) {
-        (Some(n), "lt") => format!("{n} light paths"),
+        (n, "lt") => format!("{} light paths", n.unwrap_or(4)),
         (Some(n), _) => format!("the samples of {n} pixels"),
         (None, _) => {
             let p = o.pixel.unwrap_or_else(|| default_pixel(scene));
@@ -228,6 +237,9 @@ fn paths(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
     let mut panel = Panel { caption: "solid: subpaths; dashed: connections that contributed".into(), items: Vec::new() };
     let r = merge_radius2(scene, &o.settings, 0).sqrt();
     for events in group(events).values() {
+        // BPM merges with every light path, none is this pixel's own: its light paths are not drawn.
+        let events: Vec<Event> = events.iter().filter(|e| algo != "bpm" || !matches!(e, Event::LightStart(_) | Event::Vertex { side: Side::Light, .. })).copied().collect();
+        let events = &events;
         subpaths(scene, &proj, events, &mut panel.items);
         joins(&proj, events, r, &mut panel.items, false);
     }
@@ -271,14 +283,14 @@ fn weight_text(w: f64) -> String {
 }
 
 fn techniques(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
-    // The pixel asked for; by default, the first of 64 pixels over the image (the default pixel
-    // first) with a path of 3 or 4 segments through non-specular vertices, which most techniques
+    // The pixel asked for; by default, the first of 64 pixels spread over the image (the default
+    // pixel first) with a path of 3 or 4 segments through non-specular vertices, which most techniques
     // can make, or failing that the longest.
     let first = pixel_index(scene, o.pixel.unwrap_or_else(|| default_pixel(scene)));
     let pixels = u64::from(scene.camera.width) * u64::from(scene.camera.height);
     let mut candidates = vec![first];
     if o.pixel.is_none() {
-        candidates.extend((0..64).map(|i| (i * pixels / 64 + pixels / 128) % pixels));
+        candidates.extend(spread(scene, 64));
     }
     let events = record_items(scene, &o.settings, "bdpt", candidates.clone())?;
     let by_item = group(events);
@@ -320,7 +332,7 @@ fn techniques(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
     let mut drawing = Drawing::new(
         scene,
         &proj,
-        format!("one path of k = {k} segments (pixel {px},{py}), drawn once per technique (s, t), with its MIS weight ({:?} heuristic)", o.settings.heuristic),
+        format!("one path of k = {k} segments (from the sample of pixel {px},{py}), drawn once per technique (s, t), with its MIS weight ({:?} heuristic)", o.settings.heuristic),
         true,
     );
     let pts: Vec<Vec2> = (0..=k).map(|i| proj.project(path_point(scene, &path, i))).collect();
@@ -377,10 +389,9 @@ fn vcm(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
     }
     // The pixel asked for; by default, of 64 pixels over the image (the default pixel first), the
     // one whose camera path has the most non-specular vertices with merges, then the most joins.
-    let pixels = u64::from(scene.camera.width) * u64::from(scene.camera.height);
     let mut candidates = vec![pixel_index(scene, o.pixel.unwrap_or_else(|| default_pixel(scene)))];
     if o.pixel.is_none() {
-        candidates.extend((0..64).map(|i| (i * pixels / 64 + pixels / 128) % pixels));
+        candidates.extend(spread(scene, 64));
     }
     let by_item = group(record_items(scene, &o.settings, algo, candidates.clone())?);
     let score = |events: &Vec<Event>| {
@@ -661,7 +672,7 @@ fn ppm(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
     d.fit_to_items(0.02);
     d.legend = vec![
         (Key::Mark(Mark::Dot, Ink::Text), "measurement point (a pixel's first diffuse hit)".into()),
-        (Key::Line(Ink::Highlight, false), "its radius R_i, shrinking with α = 0.7".into()),
+        (Key::Line(Ink::Highlight, false), "its radius R_i: R² shrinks by (N + αM)/(N + M), α = 2/3".into()),
     ];
     Ok(d)
 }

@@ -212,39 +212,117 @@ fn line_col(src: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
-/// The field a line of unparsable TOML belongs to, found from the text alone (the parser gives
-/// no tree to walk): the last table header above the line, with `[[array]]` headers counted into
-/// an index, and the key the line itself assigns, if it has one. `objects[2].radius` for a broken
-/// `radius = ` line under the third `[[objects]]`; `(top level)` before any header.
-fn field_near_line(src: &str, line: usize) -> String {
-    let mut table = String::new();
-    let mut counts: BTreeMap<String, usize> = BTreeMap::new();
-    let mut key = None;
-    for (i, text) in src.lines().take(line).enumerate() {
-        let t = text.trim();
-        let is_line = i + 1 == line;
-        if let Some(name) = t.strip_prefix("[[").and_then(|r| r.split("]]").next()) {
-            let name = name.trim().to_string();
-            let n = counts.entry(name.clone()).or_insert(0);
-            table = format!("{name}[{n}]");
-            *n += 1;
-        } else if let Some(name) = t.strip_prefix('[').and_then(|r| r.split(']').next()) {
-            // `[objects.material]` belongs to the last `[[objects]]` element.
-            let name = name.trim();
-            let (head, rest) = name.split_once('.').unwrap_or((name, ""));
-            table = match counts.get(head) {
-                Some(n) if !rest.is_empty() => format!("{head}[{}].{rest}", n - 1),
-                _ => name.to_string(),
-            };
-        } else if is_line {
-            key = t.split_once('=').map(|(k, _)| k.trim().trim_matches('"').to_string()).filter(|k| !k.is_empty() && !k.starts_with('#'));
+/// A line's code without its comment, with the contents of its strings blanked (so brackets and
+/// `#` inside strings do not count).
+fn line_code(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut quote: Option<char> = None;
+    let mut escaped = false;
+    for c in text.chars() {
+        match quote {
+            Some(q) => {
+                if escaped {
+                    escaped = false;
+                } else if c == '\\' && q == '"' {
+                    escaped = true;
+                } else if c == q {
+                    quote = None;
+                    out.push(c);
+                    continue;
+                }
+                out.push('x');
+            }
+            None if c == '#' => break,
+            None => {
+                if c == '"' || c == '\'' {
+                    quote = Some(c);
+                }
+                out.push(c);
+            }
         }
     }
-    match (table.is_empty(), key) {
-        (true, None) => "(top level)".to_string(),
-        (true, Some(k)) => k,
-        (false, None) => table,
-        (false, Some(k)) => format!("{table}.{k}"),
+    out
+}
+
+/// The table a line of a TOML text belongs to, and the key whose value it is in (if any), found
+/// from the text alone (for errors where the parser gives no tree to walk). Array-of-tables
+/// headers count into an index (`objects[2]`, and `[objects.material]` under it is
+/// `objects[2].material`); lines inside a value that spans lines (an array, an inline table)
+/// belong to the key that opened it.
+fn place_of_line(src: &str, line: usize) -> (String, Option<String>) {
+    let mut table = String::new();
+    let mut counts: BTreeMap<String, usize> = BTreeMap::new();
+    let mut depth = 0i32;
+    let mut open_key: Option<String> = None;
+    let mut key = None;
+    let is_key = |k: &str| !k.is_empty() && k.chars().all(|c| c.is_alphanumeric() || matches!(c, '_' | '-' | '.' | ' ' | '"' | '\'' | 'x'));
+    let indexed = |name: &str, counts: &BTreeMap<String, usize>| {
+        // Each dotted prefix that is an array of tables gets its element's index.
+        let mut out = String::new();
+        let mut prefix = String::new();
+        for part in name.split('.') {
+            let part = part.trim();
+            if !prefix.is_empty() {
+                prefix.push('.');
+                out.push('.');
+            }
+            prefix.push_str(part);
+            out.push_str(part);
+            if let Some(n) = counts.get(&prefix) {
+                out.push_str(&format!("[{}]", n.saturating_sub(1)));
+            }
+        }
+        out
+    };
+    for (i, text) in src.lines().take(line).enumerate() {
+        let code = line_code(text);
+        let t = code.trim();
+        let header = if depth == 0 && t.starts_with('[') && t.ends_with(']') {
+            let double = t.starts_with("[[") && t.ends_with("]]");
+            let inner = if double { &t[2..t.len() - 2] } else { &t[1..t.len() - 1] };
+            is_key(inner.trim()).then(|| (double, inner.trim().to_string()))
+        } else {
+            None
+        };
+        if let Some((double, name)) = header {
+            if double {
+                // A new element of `name`: its own nested arrays start again.
+                let nested = format!("{name}.");
+                counts.retain(|k, _| !k.starts_with(&nested));
+                *counts.entry(name.clone()).or_insert(0) += 1;
+            }
+            table = indexed(&name, &counts);
+            key = None;
+            continue;
+        }
+        let here = if depth == 0 { t.split_once('=').map(|(k, _)| k.trim().trim_matches('"').to_string()).filter(|k| is_key(k)) } else { None };
+        if i + 1 == line {
+            key = here.clone().or_else(|| open_key.clone());
+        }
+        if here.is_some() {
+            open_key = here;
+        }
+        depth += code.chars().map(|c| match c {
+            '[' | '{' => 1,
+            ']' | '}' => -1,
+            _ => 0,
+        }).sum::<i32>();
+        depth = depth.max(0);
+        if depth == 0 {
+            open_key = None;
+        }
+    }
+    (table, key)
+}
+
+/// The field a line of unparsable TOML belongs to: its table and key (`objects[2].radius`), or
+/// `(top level)` before any header.
+fn field_near_line(src: &str, line: usize) -> String {
+    match place_of_line(src, line) {
+        (t, None) if t.is_empty() => "(top level)".to_string(),
+        (t, Some(k)) if t.is_empty() => k,
+        (t, None) => t,
+        (t, Some(k)) => format!("{t}.{k}"),
     }
 }
 
@@ -383,6 +461,7 @@ pub fn load_str(src: &str, file: &Path) -> Result<Scene, SceneError> {
     }
     let desc: FileDesc = toml::from_str(src).map_err(|e| {
         let span = e.span();
+        let span_start = span.clone();
         let (line, column) = span.clone().map(|s| line_col(src, s.start)).map_or((None, None), |(l, c)| (Some(l), Some(c)));
         // Name the innermost field whose span holds the error.
         let mut field = String::new();
@@ -399,14 +478,16 @@ pub fn load_str(src: &str, file: &Path) -> Result<Scene, SceneError> {
         }
         let message = e.message().trim().to_string();
         if field.is_empty() {
-            // No value's span holds the error (a missing field, reported at its table): name the
-            // table from the text, and the field the message names.
-            let table = line.map_or_else(String::new, |l| field_near_line(src, l));
+            // No value's span holds the error (a missing field, reported at its table; the root
+            // table's span is empty at offset 0): name the table from the text, and the field the
+            // message names.
+            let root = span_start == Some(0..0);
             let missing = message.strip_prefix("missing field `").and_then(|m| m.split('`').next());
-            field = match (missing, table.as_str()) {
-                (Some(m), "(top level)" | "") => m.to_string(),
-                (Some(m), t) => format!("{t}.{m}"),
-                (None, _) => table,
+            let table = if root { String::new() } else { line.map_or_else(String::new, |l| place_of_line(src, l).0) };
+            field = match (missing, table.is_empty()) {
+                (Some(m), true) => m.to_string(),
+                (Some(m), false) => format!("{table}.{m}"),
+                (None, _) => line.map_or_else(String::new, |l| field_near_line(src, l)),
             };
         }
         SceneError { file: file.to_path_buf(), line, column, field, message }
@@ -692,4 +773,57 @@ fn load_obj(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{field_near_line, place_of_line};
+
+    const TEXT: &str = r#"max_length = 8
+[camera]
+fov = 45 # a comment with [brackets]
+name = "a [not a header] # nor a comment"
+
+[[objects]]
+type = "mesh"
+[[objects]]
+vertices = [
+  [0, 2, 3],
+  [[0, 1], [2, 3]],
+]
+spheres = [{ type = "sphere", radius = 1 },
+  { type = "sphere", radius = 2 }]
+[objects.material]
+albedo = [1, 1, 1]
+[[lights]]
+[[lights.parts]]
+a = 1
+[[lights]]
+[[lights.parts]]
+b = 2
+"#;
+
+    fn at(line: usize) -> String {
+        field_near_line(TEXT, line)
+    }
+
+    #[test]
+    fn lines_name_their_table_and_key() {
+        assert_eq!(at(1), "max_length");
+        assert_eq!(at(3), "camera.fov");
+        assert_eq!(at(4), "camera.name");
+        assert_eq!(at(5), "camera");
+        assert_eq!(at(7), "objects[0].type");
+        // Inside a multi-line array: its rows are not headers, and belong to its key.
+        assert_eq!(at(10), "objects[1].vertices");
+        assert_eq!(at(11), "objects[1].vertices");
+        assert_eq!(at(12), "objects[1].vertices");
+        // Inline tables inside an array belong to the array's key.
+        assert_eq!(at(14), "objects[1].spheres");
+        assert_eq!(at(16), "objects[1].material.albedo");
+        // Nested arrays of tables restart their index in each parent element.
+        assert_eq!(at(19), "lights[0].parts[0].a");
+        assert_eq!(at(22), "lights[1].parts[0].b");
+        assert_eq!(place_of_line(TEXT, 15).0, "objects[1].material");
+    }
 }

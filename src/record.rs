@@ -5,7 +5,7 @@
 //! It is off by default and then costs one relaxed atomic load per recording site. On, the render
 //! loops mark the item they work on (a pixel index y·width + x, or a light path's index: VCM's light
 //! path i belongs to pixel i) and every event of a focused item is stored in order. [`recorded`] runs
-//! a render on the calling thread alone, so the events come in the order the integrator made them.
+//! a render on one thread of its own, so the events come in the order the integrator made them.
 
 use crate::bsdf::Bsdf;
 use crate::scene::{Intersection, Scene};
@@ -79,23 +79,35 @@ pub fn enabled() -> bool {
     ON.load(Ordering::Relaxed) > 0
 }
 
-/// Runs `f` on this thread alone (a one-thread rayon pool made of the calling thread, so the render
-/// loops' parallel iterators stay here), recording the events of the items in `focus`. Returns `f`'s
-/// result and the events as (item, event), in the order they were made. Other threads, such as
-/// other tests' renders, are not recorded.
-pub fn recorded<R: Send>(focus: impl IntoIterator<Item = u64>, f: impl FnOnce() -> R + Send) -> (R, Vec<(u64, Event)>) {
-    FOCUS.with(|x| *x.borrow_mut() = focus.into_iter().collect());
-    STORE.with(|x| x.borrow_mut().clear());
-    ON.fetch_add(1, Ordering::SeqCst);
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).use_current_thread().build();
-    let r = match pool {
-        Ok(pool) => pool.install(f),
-        Err(_) => f(),
-    };
-    ON.fetch_sub(1, Ordering::SeqCst);
-    FOCUS.with(|x| x.borrow_mut().clear());
-    ITEM.with(|c| c.set(None));
-    (r, STORE.with(|x| std::mem::take(&mut *x.borrow_mut())))
+/// Runs `f` on a pool of one thread (so the render loops' parallel iterators all run there, in
+/// order), recording the events of the items in `focus`. Returns `f`'s result and the events as
+/// (item, event), in the order they were made. `f` must render on the pool it is called in
+/// (`render_observed`, not `render_with_threads`, which makes its own). Other threads, such as
+/// other tests' renders, are not recorded; if `f` panics, the recorder is switched off again.
+///
+/// # Errors
+/// If the thread cannot be started (then nothing runs).
+pub fn recorded<R: Send>(focus: impl IntoIterator<Item = u64>, f: impl FnOnce() -> R + Send) -> Result<(R, Vec<(u64, Event)>), String> {
+    let focus: BTreeSet<u64> = focus.into_iter().collect();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().map_err(|e| format!("cannot record: {e}"))?;
+    Ok(pool.install(move || {
+        /// Switches the worker's recorder off when dropped, also while unwinding.
+        struct Off;
+        impl Drop for Off {
+            fn drop(&mut self) {
+                ON.fetch_sub(1, Ordering::SeqCst);
+                FOCUS.with(|x| x.borrow_mut().clear());
+                ITEM.with(|c| c.set(None));
+            }
+        }
+        FOCUS.with(|x| *x.borrow_mut() = focus);
+        STORE.with(|x| x.borrow_mut().clear());
+        ON.fetch_add(1, Ordering::SeqCst);
+        let off = Off;
+        let r = f();
+        drop(off);
+        (r, STORE.with(|x| std::mem::take(&mut *x.borrow_mut())))
+    }))
 }
 
 /// The render loops call this before each item when recording (see [`enabled`]).

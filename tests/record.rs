@@ -10,7 +10,11 @@ use common::*;
 /// pixel gives the film, for every algorithm that records (one iteration, every item focused).
 #[test]
 fn recorded_contributions_add_up_to_the_film() {
-    for (scene_name, algos) in [("cornell-box.toml", &["pt", "lt", "bdpt", "bpm", "vcm"][..]), ("cornell-small-spheres-point.toml", &["pt", "bdpt", "vcm"][..])] {
+    for (scene_name, algos) in [
+        ("cornell-box.toml", &["pt", "lt", "bdpt", "bpm", "vcm"][..]),
+        ("cornell-small-spheres-point.toml", &["pt", "bdpt", "vcm"][..]),
+        ("cornell-small-spheres-background.toml", &["pt", "lt", "bdpt", "bpm", "vcm"][..]),
+    ] {
         let scene = shipped(scene_name, Some((32, 24)));
         let mut settings = Settings { seed: 3, max_length: 8, ..Settings::default() };
         // A radius ten times the default, so that merges happen at this resolution.
@@ -18,7 +22,7 @@ fn recorded_contributions_add_up_to_the_film() {
         let n = (scene.camera.width * scene.camera.height) as usize;
         for algo in algos {
             let a = (cesta::chapters::find(algo).unwrap().new)(&scene, &settings);
-            let ((film, stats), events) = record::recorded(0..4 * n as u64, || render_observed(&scene, a.as_ref(), &settings, Stop::Iterations(1), false, None, &mut |_, _| {}));
+            let ((film, stats), events) = record::recorded(0..4 * n as u64, || render_observed(&scene, a.as_ref(), &settings, Stop::Iterations(1), false, None, &mut |_, _| {})).unwrap();
             assert_eq!(stats.rejected, 0);
             let mut sum = vec![glam::Vec3::ZERO; n];
             let mut joins = 0;
@@ -40,25 +44,41 @@ fn recorded_contributions_add_up_to_the_film() {
     }
 }
 
-/// Off, the recorder records nothing, even while another thread records.
+/// Recording does not disturb the render or get disturbed by others: with the recorder on, the
+/// film is the one a plain two-thread render makes, bit for bit; the events recorded while other
+/// threads render (on the global pool) are the events recorded alone.
 #[test]
-fn only_the_recording_thread_records() {
-    let scene = shipped("cornell-box.toml", Some((8, 8)));
-    let settings = Settings { seed: 1, max_length: 5, ..Settings::default() };
+fn recording_is_invisible_and_private() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let scene = shipped("cornell-small-spheres-point.toml", Some((16, 16)));
+    let settings = Settings { seed: 1, max_length: 6, ..Settings::default() };
+    for algo in ["pt", "bdpt", "bpm", "vcm"] {
+        let a = (cesta::chapters::find(algo).unwrap().new)(&scene, &settings);
+        let plain = cesta::render::render_with_threads(&scene, a.as_ref(), &settings, Stop::Iterations(2), 2, false, None).0.image();
+        let ((film, _), _) = record::recorded(0..256, || render_observed(&scene, a.as_ref(), &settings, Stop::Iterations(2), false, None, &mut |_, _| {})).unwrap();
+        assert_eq!(plain.pixels, film.image().pixels, "{algo}: recording changed the image");
+    }
     let a = (cesta::chapters::find("bdpt").unwrap().new)(&scene, &settings);
-    let other = std::thread::spawn({
-        move || {
-            let scene = shipped("cornell-box.toml", Some((8, 8)));
-            let a = (cesta::chapters::find("pt").unwrap().new)(&scene, &Settings::default());
-            let (_, events) = record::recorded(std::iter::empty(), || render_observed(&scene, a.as_ref(), &Settings::default(), Stop::Iterations(2), false, None, &mut |_, _| {}));
-            events.len()
-        }
+    let record_alone = || record::recorded([5, 77], || render_observed(&scene, a.as_ref(), &settings, Stop::Iterations(1), false, None, &mut |_, _| {})).unwrap().1;
+    let alone = format!("{:?}", record_alone());
+    let busy = AtomicBool::new(true);
+    let others = std::thread::scope(|s| {
+        let other = s.spawn(|| {
+            let mut renders = 0;
+            let pt = (cesta::chapters::find("pt").unwrap().new)(&scene, &settings);
+            while busy.load(Ordering::SeqCst) || renders == 0 {
+                let _ = cesta::render::render(&scene, pt.as_ref(), &settings, Stop::Iterations(1), false, None);
+                renders += 1;
+            }
+            renders
+        });
+        let together = format!("{:?}", record_alone());
+        busy.store(false, Ordering::SeqCst);
+        assert_eq!(alone, together, "another thread's render changed what was recorded");
+        other.join().unwrap()
     });
-    let (_, events) = record::recorded([5], || render_observed(&scene, a.as_ref(), &settings, Stop::Iterations(1), false, None, &mut |_, _| {}));
-    assert!(events.iter().all(|(item, _)| *item == 5));
-    assert!(events.iter().any(|(_, e)| matches!(e, Event::Vertex { side: record::Side::Camera, .. })));
-    assert!(events.iter().any(|(_, e)| matches!(e, Event::LightStart(_))));
-    assert_eq!(other.join().unwrap(), 0);
+    assert!(others > 0);
+    assert!(alone.contains("Vertex") && alone.contains("LightStart") && alone.contains("Joined"));
 }
 
 /// A recorded path's vertices are the ones the integrator used: rebuilt from the record, the path's
@@ -77,7 +97,7 @@ fn recorded_bdpt_weights_are_the_direct_weights_of_the_recorded_vertices() {
         let settings = Settings { seed: 9, max_length: 6, heuristic, ..Settings::default() };
         let n = (scene.camera.width * scene.camera.height) as u64;
         let a = (cesta::chapters::find("bdpt").unwrap().new)(&scene, &settings);
-        let (_, events) = record::recorded(0..n, || render_observed(&scene, a.as_ref(), &settings, Stop::Iterations(1), false, None, &mut |_, _| {}));
+        let (_, events) = record::recorded(0..n, || render_observed(&scene, a.as_ref(), &settings, Stop::Iterations(1), false, None, &mut |_, _| {})).unwrap();
         let (mut checked, mut short) = (0, 0);
         let mut by_join = std::collections::BTreeMap::new();
         for item in 0..n {
@@ -135,7 +155,7 @@ fn recorded_pt_contributions_re_evaluate_from_their_vertices() {
         let settings = Settings { seed: 5, max_length: 8, ..Settings::default() };
         let n = (scene.camera.width * scene.camera.height) as u64;
         let a = (cesta::chapters::find("pt").unwrap().new)(&scene, &settings);
-        let (_, events) = record::recorded(0..n, || render_observed(&scene, a.as_ref(), &settings, Stop::Iterations(1), false, None, &mut |_, _| {}));
+        let (_, events) = record::recorded(0..n, || render_observed(&scene, a.as_ref(), &settings, Stop::Iterations(1), false, None, &mut |_, _| {})).unwrap();
         let bsdf_at = |hit: &cesta::scene::Intersection, toward: Vec3| Bsdf::new(&scene.materials[hit.material as usize], hit.ng, hit.ns, (toward - hit.p).normalize());
         let (mut checked, mut skipped) = (0, 0);
         for item in 0..n {

@@ -215,18 +215,27 @@ impl PathDensities<'_> {
 
 /// The full path a recorded BDPT technique made, rebuilt from its item's events (`events`, in
 /// order: the pixel sample's light subpath, then its camera subpath, with the techniques between)
-/// and the event `joined` itself. `None` if it is not a technique of these subpaths.
+/// and the event `joined` itself, which must be one of `events`. A sample starts with its light
+/// subpath, so a `LightStart` begins a new sample. `None` for a merge (its light vertex may be on
+/// any light path) or if it is not a technique of these subpaths.
 #[must_use]
 pub fn recorded_path(events: &[Event], joined: &Event) -> Option<FullPath> {
-    let Event::Joined { s, t, end, .. } = *joined else {
+    let Event::Joined { join, s, t, end, .. } = *joined else {
         return None;
     };
+    if join == crate::record::Join::Merge {
+        return None;
+    }
     let (s, t) = (s as usize, t as usize);
     let mut start = None;
     let (mut light, mut camera) = (Vec::new(), Vec::new());
     for e in events {
         match e {
-            Event::LightStart(l) => start = Some(*l),
+            Event::LightStart(l) => {
+                start = Some(*l);
+                light.clear();
+                camera.clear();
+            }
             Event::Vertex { side: Side::Light, hit, delta } => light.push(Surf { hit: *hit, delta_pdf: delta.then_some(1.0) }),
             Event::Vertex { side: Side::Camera, hit, delta } => camera.push(Surf { hit: *hit, delta_pdf: delta.then_some(1.0) }),
             _ => {}

@@ -204,7 +204,7 @@ impl<'a> LightVertices<'a> {
             Search::Tree(t, records) => t.within(hit.p, self.r2, |p, _| visit(&records[u32::from_le_bytes(p.flux) as usize])),
             Search::Grid(g) => g.within(hit.p, |y, _| visit(y)),
         }
-        beta * sum / norm
+        beta * (sum / norm)
     }
 }
 
@@ -237,7 +237,13 @@ impl Bpm {
         for j in 1..=max {
             let Some(hit) = scene.intersect(&ray) else {
                 if let (Some(bg), true, true) = (scene.background, specular, self.hittable_lights) {
-                    l += beta * scene.lights[bg as usize].emitted(Vec3::ZERO, ray.d);
+                    let value = beta * scene.lights[bg as usize].emitted(Vec3::ZERO, ray.d);
+                    l += value;
+                    if record::enabled() {
+                        let far = prev + ray.d * (2.0 * scene.bound_radius);
+                        let end = record::LightEnd { light: bg, pick: scene.light_pmf(bg), point: far, normal: -ray.d, infinite: true };
+                        record::camera_join(Join::EmitterHit, 0, j + 1, far, prev, Some(end), 1.0, value);
+                    }
                 }
                 break;
             };
