@@ -33,7 +33,7 @@ cargo run --release -- diagram scenes/cornell-box.toml --kind techniques --out b
 cargo run --release -- diagram scenes/pool-caustic.toml --kind paths --paths 3 --out book/src/images/diagrams/pool-bdpt-paths.png
 cargo run --release -- diagram scenes/pool-caustic.toml --kind photons --view top --photons 3000 --out book/src/images/diagrams/ch04-pool-photons.png
 cargo run --release -- diagram scenes/cornell-box.toml --kind kdtree --out book/src/images/diagrams/ch05-kdtree.png
-cargo run --release -- diagram scenes/cornell-box.toml --kind knn --out book/src/images/diagrams/ch06-knn.png
+cargo run --release -- diagram scenes/cornell-box.toml --kind knn --pixel 100,420 --out book/src/images/diagrams/ch06-knn.png
 cargo run --release -- diagram scenes/cornell-box.toml --kind photons --view side --out book/src/images/diagrams/ch07-photons.png
 cargo run --release -- diagram scenes/cornell-box.toml --kind ppm --out book/src/images/diagrams/ch08-ppm.png
 cargo run --release -- diagram scenes/cornell-small-spheres-point.toml --kind vcm --algo bpm --size 900 --out book/src/images/diagrams/ch09-bpm.png

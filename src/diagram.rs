@@ -356,15 +356,19 @@ impl Drawing {
         for (i, p) in panels.iter().enumerate() {
             let (cx, cy) = ((i as u32 % cols) as f32 * panel as f32, title_h + (i as u32 / cols) as f32 * (panel as f32 + caption_h));
             let offset = Vec2::new((panel as f32 - extent.x * scale) / 2.0, (panel as f32 - extent.y * scale) / 2.0);
-            let to_px = |v: Vec2| (cx + offset.x + (v.x - lo.x) * scale, cy + caption_h + offset.y + (hi.y - v.y) * scale);
-            let size = (1.6f32).min((panel as f32 - 24.0) / Plot::text_width(&p.caption, 1.0).max(1.0));
-            plot.text(cx + 12.0, cy + 4.0, &p.caption, size, Ink::Text.rgb());
+            // Each panel is drawn on its own pixmap, so what lies outside the bounds is cut off at
+            // the panel's edge instead of running into the title, the legend or its neighbours.
+            let mut sub = Plot::new(panel, panel)?;
+            let to_px = |v: Vec2| (offset.x + (v.x - lo.x) * scale, offset.y + (hi.y - v.y) * scale);
             // Labels last, over the lines.
             let mut placed = Vec::new();
             let (labels, shapes): (Vec<&Item>, Vec<&Item>) = self.outline.iter().chain(&p.items).partition(|i| matches!(i, Item::Label { .. }));
             for item in shapes.into_iter().chain(labels) {
-                draw(&mut plot, item, &to_px, scale, &mut placed);
+                draw(&mut sub, item, &to_px, scale, &mut placed);
             }
+            plot.pixmap.draw_pixmap(cx as i32, (cy + caption_h) as i32, sub.pixmap.as_ref(), &tiny_skia::PixmapPaint::default(), tiny_skia::Transform::identity(), None);
+            let size = (1.6f32).min((panel as f32 - 24.0) / Plot::text_width(&p.caption, 1.0).max(1.0));
+            plot.text(cx + 12.0, cy + 4.0, &p.caption, size, Ink::Text.rgb());
         }
         // The legend.
         let y0 = height as f32 - legend_h + 8.0;
