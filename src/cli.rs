@@ -207,7 +207,8 @@ pub struct DiagramArgs {
     /// third of the image.
     #[arg(long)]
     pub pixel: Option<String>,
-    /// Draw the samples of N pixels spread over the image (or N light paths, with `--algo lt`).
+    /// Draw the samples of N pixels (1 to 64) spread over the image, or N light paths with
+    /// `--algo lt` (default 4).
     #[arg(long, conflicts_with = "pixel")]
     pub paths: Option<u32>,
     /// Orthographic view: front, side or top (default: side for paths, the surface seen face on
@@ -226,7 +227,8 @@ pub struct DiagramArgs {
     #[arg(long, default_value_t = 50)]
     pub k: usize,
     /// Vertex merging's initial radius as a fraction of the scene's radius (`vcm`, `paths` of bpm
-    /// and vcm; the renderer's default 0.003 draws merges too small to see at the scale of a room).
+    /// and vcm; default the renderer's 0.003). A larger one draws more merges, but it is another
+    /// estimator: the MIS weights shown change with it.
     #[arg(long)]
     pub merge_radius: Option<f32>,
     /// MIS heuristic (`techniques`).

@@ -8,6 +8,7 @@
 //! a render on one thread of its own, so the events come in the order the integrator made them.
 
 use crate::bsdf::Bsdf;
+use crate::light::{Emission, Light};
 use crate::scene::{Intersection, Scene};
 use glam::Vec3;
 use std::cell::{Cell, RefCell};
@@ -154,5 +155,16 @@ pub fn camera_join(join: Join, s: u32, t: u32, light_point: Vec3, camera_point: 
     record(|| {
         let pixel = current_item().unwrap_or(0) as u32;
         Event::Joined { join, s, t, light_point, camera_point, end, weight, value, pixel }
+    });
+}
+
+/// Records the start of a light subpath: light `light`, chosen with probability `pick`, emitting
+/// `em` (for an infinite light the direction it travels stands for the normal).
+#[inline]
+pub fn light_start(light: &Light, index: usize, pick: f32, em: &Emission) {
+    record(|| {
+        let infinite = matches!(light, Light::Directional { .. } | Light::Background { .. });
+        let normal = if infinite { em.dir } else { em.surface.map_or(em.dir, |(_, n, _)| n) };
+        Event::LightStart(LightEnd { light: index as u32, pick, point: em.origin, normal, infinite })
     });
 }

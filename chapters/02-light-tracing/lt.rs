@@ -25,7 +25,7 @@ use crate::film::Frame;
 use crate::geometry::NO_PRIM;
 use crate::math::offset_ray_origin;
 use crate::render::{for_each_light_path, Algorithm, AlgorithmEntry, Settings, Splats};
-use crate::record::{self, Event, Join, LightEnd, Side};
+use crate::record::{self, Event, Join, Side};
 use crate::rng::Rng;
 use crate::scene::Scene;
 
@@ -56,11 +56,7 @@ impl LightTracer {
         let Some(em) = light.sample_le(u_pos, u_dir, scene.bound_centre, scene.bound_radius) else {
             return;
         };
-        record::record(|| {
-            let infinite = matches!(light, crate::light::Light::Directional { .. } | crate::light::Light::Background { .. });
-            let normal = if infinite { em.dir } else { em.surface.map_or(em.dir, |(_, n, _)| n) };
-            Event::LightStart(LightEnd { light: li as u32, pick: pmf, point: em.origin, normal, infinite })
-        });
+        record::light_start(light, li, pmf, &em);
         // The light's own surface seen by the camera (s = 1, t = 1): only area lights have one.
         if let Some((err, n, prim)) = em.surface {
             if let Some(pr) = camera.project(em.origin) {

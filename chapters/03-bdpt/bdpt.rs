@@ -284,11 +284,7 @@ pub fn trace_light_subpath<'a>(
     let (u_pos, u_dir) = (rng.uniform2(), rng.uniform2());
     let em = light.sample_le(u_pos, u_dir, scene.bound_centre, scene.bound_radius)?;
     let origin = LightOrigin { light: li, pick, point: em.origin, surface: em.surface, pdf_a: em.pdf_a };
-    record::record(|| {
-        let infinite = is_infinite(light);
-        let normal = if infinite { em.dir } else { em.surface.map_or(em.dir, |(_, n, _)| n) };
-        Event::LightStart(LightEnd { light: li as u32, pick, point: em.origin, normal, infinite })
-    });
+    record::light_start(light, li, pick, &em);
     let delta = em.delta_position || em.delta_direction;
     let mut mis = ctx.light_start(pick * direct_pdf(light), pick * em.pdf_a * em.pdf_w, em.cos, delta);
     let infinite = is_infinite(light);
