@@ -555,7 +555,8 @@ fn on_surface(scene: &Scene, photons: &[Photon], hit: &Intersection) -> Vec<Phot
 fn kdtree(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
     let p = o.pixel.unwrap_or_else(|| default_pixel(scene));
     let hit = query_point(scene, p).ok_or_else(|| format!("pixel {},{} sees no diffuse or glossy surface", p.x, p.y))?;
-    // Trace until the surface holds the photons asked for (or 200 traced maps' worth).
+    // Trace until the surface holds the photons asked for, doubling the photons traced (at most
+    // 12 times).
     let want = o.photons.unwrap_or(150) as usize;
     let mut total = want as u64 * 4;
     let mut mine = Vec::new();
