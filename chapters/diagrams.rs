@@ -91,7 +91,8 @@ pub fn diagram(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
 // Recorded paths
 // ---------------------------------------------------------------------------------------------
 
-/// Renders one iteration of `algo` on this thread, recording the items `focus`.
+/// Renders one iteration of `algo` on a one-thread pool of the recorder's, recording the items
+/// `focus`.
 fn record_items(scene: &Scene, settings: &Settings, algo: &str, focus: Vec<u64>) -> Result<Vec<(u64, Event)>, String> {
     let entry = crate::chapters::find(algo).ok_or_else(|| format!("unknown algorithm `{algo}`"))?;
     let a = (entry.new)(scene, settings);
@@ -294,12 +295,13 @@ fn techniques(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
     }
     let events = record_items(scene, &o.settings, "bdpt", candidates.clone())?;
     let by_item = group(events);
-    let mut best: Option<(i64, u64, Event)> = None;
+    // (score, item, index of the event in the item's events).
+    let mut best: Option<(i64, u64, usize)> = None;
     for (order, item) in candidates.iter().enumerate() {
         let Some(events) = by_item.get(item) else {
             continue;
         };
-        for e in events {
+        for (index, e) in events.iter().enumerate() {
             let Event::Joined { s, t, .. } = e else {
                 continue;
             };
@@ -314,16 +316,20 @@ fn techniques(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
             let shortest = pts.windows(2).map(|w| (w[1] - w[0]).length()).fold(f32::INFINITY, f32::min) / scene.bound_radius;
             let score = if (3..=4).contains(&k) { 1 << 40 } else { k.min(6) << 36 } - (i64::from(specular) << 34) + ((shortest.min(1.0) * 1000.0) as i64) * 100 - order as i64;
             if best.as_ref().is_none_or(|(b, _, _)| score > *b) {
-                best = Some((score, *item, *e));
+                best = Some((score, *item, index));
             }
         }
     }
-    let Some((_, item, joined)) = best else {
+    let Some((_, item, index)) = best else {
         return Err("bdpt recorded no path with a contribution in the pixels tried: try another --pixel or --seed".into());
     };
     let events = &by_item[&item];
-    let path = recorded_path(events, &joined).ok_or("the recorded path could not be rebuilt")?;
-    let Event::Joined { s: s0, weight: recorded, .. } = joined else { unreachable!() };
+    // The event itself, not a copy: `recorded_path` finds it among the events by address.
+    let joined = &events[index];
+    let path = recorded_path(events, joined).ok_or("the recorded path could not be rebuilt")?;
+    let Event::Joined { s: s0, weight: recorded, .. } = *joined else {
+        return Err("the chosen event is not a contribution".into());
+    };
     let k = path.surf.len() + 1;
     let d = PathDensities { scene, path: &path, light_paths: pixels as f32 };
     let weights = d.weights(o.settings.heuristic);

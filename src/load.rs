@@ -255,7 +255,7 @@ fn place_of_line(src: &str, line: usize) -> (String, Option<String>) {
     let mut depth = 0i32;
     let mut open_key: Option<String> = None;
     let mut key = None;
-    let is_key = |k: &str| !k.is_empty() && k.chars().all(|c| c.is_alphanumeric() || matches!(c, '_' | '-' | '.' | ' ' | '"' | '\'' | 'x'));
+    let is_key = |k: &str| !k.is_empty() && k.chars().all(|c| c.is_alphanumeric() || matches!(c, '_' | '-' | '.' | ' '));
     let indexed = |name: &str, counts: &BTreeMap<String, usize>| {
         // Each dotted prefix that is an array of tables gets its element's index.
         let mut out = String::new();
@@ -276,11 +276,17 @@ fn place_of_line(src: &str, line: usize) -> (String, Option<String>) {
     };
     for (i, text) in src.lines().take(line).enumerate() {
         let code = line_code(text);
+        // `code` has one char for each of `text`'s up to its comment: structure is read from
+        // `code`, names from `text` at the same char positions (quoted names keep their letters).
+        let original: Vec<char> = text.chars().collect();
+        let name_at = |from: usize, to: usize| original[from..to].iter().collect::<String>().trim().replace(['"', '\''], "");
         let t = code.trim();
-        let header = if depth == 0 && t.starts_with('[') && t.ends_with(']') {
-            let double = t.starts_with("[[") && t.ends_with("]]");
-            let inner = if double { &t[2..t.len() - 2] } else { &t[1..t.len() - 1] };
-            is_key(inner.trim()).then(|| (double, inner.trim().to_string()))
+        let lead = code.chars().take_while(|c| c.is_whitespace()).count();
+        let header = if depth == 0 && t.starts_with('[') && t.ends_with(']') && t.chars().count() >= 2 {
+            let double = t.starts_with("[[") && t.ends_with("]]") && t.chars().count() >= 4;
+            let (skip, n) = (if double { 2 } else { 1 }, t.chars().count());
+            let name = name_at(lead + skip, lead + n - skip);
+            is_key(&name).then_some((double, name))
         } else {
             None
         };
@@ -295,7 +301,7 @@ fn place_of_line(src: &str, line: usize) -> (String, Option<String>) {
             key = None;
             continue;
         }
-        let here = if depth == 0 { t.split_once('=').map(|(k, _)| k.trim().trim_matches('"').to_string()).filter(|k| is_key(k)) } else { None };
+        let here = if depth == 0 { code.chars().position(|c| c == '=').map(|eq| name_at(0, eq)).filter(|k| is_key(k)) } else { None };
         if i + 1 == line {
             key = here.clone().or_else(|| open_key.clone());
         }
@@ -801,6 +807,8 @@ a = 1
 [[lights]]
 [[lights.parts]]
 b = 2
+[materials."white paint"]
+"albedo" = [1, 1, 1]
 "#;
 
     fn at(line: usize) -> String {
@@ -825,5 +833,7 @@ b = 2
         assert_eq!(at(19), "lights[0].parts[0].a");
         assert_eq!(at(22), "lights[1].parts[0].b");
         assert_eq!(place_of_line(TEXT, 15).0, "objects[1].material");
+        // Quoted names keep their letters.
+        assert_eq!(at(24), "materials.white paint.albedo");
     }
 }

@@ -630,12 +630,13 @@ impl Bdpt {
         if !scene.unoccluded(hit, ls.wi, &ls.target) {
             return (Vec3::ZERO, w, None);
         }
-        let end = match ls.target {
+        // The point on the light, for the recorder only.
+        let end = record::enabled().then(|| match ls.target {
             Target::Surface { p, n, .. } => LightEnd { light: li as u32, pick, point: p, normal: n, infinite: false },
             Target::Point(p) => LightEnd { light: li as u32, pick, point: p, normal: -ls.wi, infinite: false },
             Target::Infinite => LightEnd { light: li as u32, pick, point: hit.p + ls.wi * (2.0 * scene.bound_radius), normal: -ls.wi, infinite: true },
-        };
-        (value, w, Some(end))
+        });
+        (value, w, end)
     }
 
     /// s ≥ 2: light vertex `y` joined to camera vertex `hit` (BSDF `bsdf`, survival `q`): the value
