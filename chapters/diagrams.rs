@@ -283,16 +283,22 @@ fn weight_text(w: f64) -> String {
     }
 }
 
+/// The pixels a kind that picks its own sample looks at: `--pixel`, or the default pixel followed
+/// by 64 spread over the image.
+fn candidates(scene: &Scene, o: &DiagramOptions) -> Vec<u64> {
+    let mut c = vec![pixel_index(scene, o.pixel.unwrap_or_else(|| default_pixel(scene)))];
+    if o.pixel.is_none() {
+        c.extend(spread(scene, 64));
+    }
+    c
+}
+
 fn techniques(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
     // The pixel asked for; by default, the first of 64 pixels spread over the image (the default
     // pixel first) with a path of 3 or 4 segments through non-specular vertices, which most techniques
     // can make, or failing that the longest.
-    let first = pixel_index(scene, o.pixel.unwrap_or_else(|| default_pixel(scene)));
     let pixels = u64::from(scene.camera.width) * u64::from(scene.camera.height);
-    let mut candidates = vec![first];
-    if o.pixel.is_none() {
-        candidates.extend(spread(scene, 64));
-    }
+    let candidates = candidates(scene, o);
     let events = record_items(scene, &o.settings, "bdpt", candidates.clone())?;
     let by_item = group(events);
     // (score, item, index of the event in the item's events).
@@ -395,10 +401,7 @@ fn vcm(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
     }
     // The pixel asked for; by default, of 64 pixels over the image (the default pixel first), the
     // one whose camera path has the most non-specular vertices with merges, then the most joins.
-    let mut candidates = vec![pixel_index(scene, o.pixel.unwrap_or_else(|| default_pixel(scene)))];
-    if o.pixel.is_none() {
-        candidates.extend(spread(scene, 64));
-    }
+    let candidates = candidates(scene, o);
     let by_item = group(record_items(scene, &o.settings, algo, candidates.clone())?);
     let score = |events: &Vec<Event>| {
         let merged_at: std::collections::BTreeSet<u32> = events.iter().filter_map(|e| if let Event::Joined { join: Join::Merge, t, .. } = e { Some(*t) } else { None }).collect();
@@ -508,9 +511,21 @@ fn query_point(scene: &Scene, pixel: UVec2) -> Option<Intersection> {
     None
 }
 
+/// The surface point `query` sees (`shown` is the pixel named in the error), or why there is none.
+fn surface_seen(scene: &Scene, query: UVec2, shown: UVec2) -> Result<Intersection, String> {
+    query_point(scene, query).ok_or_else(|| format!("pixel {},{} sees no diffuse or glossy surface", shown.x, shown.y))
+}
+
+/// The view of `hit`'s surface face on (unless `--view` says otherwise), cut through `hit`.
+fn surface_view(scene: &Scene, o: &DiagramOptions, hit: &Intersection) -> Projection {
+    let mut proj = Projection::new(scene, o.view.unwrap_or_else(|| Projection::facing(scene, hit.ng)));
+    proj.depth = hit.p[proj.axis(2)];
+    proj
+}
+
 fn knn(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
     let p = o.pixel.unwrap_or_else(|| default_pixel(scene));
-    let hit = query_point(scene, p).ok_or_else(|| format!("pixel {},{} sees no diffuse or glossy surface", p.x, p.y))?;
+    let hit = surface_seen(scene, p, p)?;
     let n = o.photons.unwrap_or(20_000);
     let mut map = trace_map(scene, &photon_settings(o, n), MapKind::Global, n);
     map.photons.truncate(n as usize);
@@ -521,8 +536,7 @@ fn knn(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
     let r2 = tree.nearest(hit.p, k, max_r * max_r, &mut found);
     let r = r2.sqrt();
     let normal = if hit.wo.dot(hit.ng) >= 0.0 { hit.ng } else { -hit.ng };
-    let mut proj = Projection::new(scene, o.view.unwrap_or_else(|| Projection::facing(scene, normal)));
-    proj.depth = hit.p[proj.axis(2)];
+    let proj = surface_view(scene, o, &hit);
     let mut d = Drawing::new(scene, &proj, format!("the {k} nearest of {} photons to the point seen by pixel {},{}: r = {r:.4}", tree.len(), p.x, p.y), false);
     let mut items = Vec::new();
     let tick = 0.25 * r;
@@ -560,7 +574,7 @@ fn on_surface(scene: &Scene, photons: &[Photon], hit: &Intersection) -> Vec<Phot
 
 fn kdtree(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
     let p = o.pixel.unwrap_or_else(|| default_pixel(scene));
-    let hit = query_point(scene, p).ok_or_else(|| format!("pixel {},{} sees no diffuse or glossy surface", p.x, p.y))?;
+    let hit = surface_seen(scene, p, p)?;
     // Trace until the surface holds the photons asked for, doubling the photons traced (at most
     // 12 times).
     let want = o.photons.unwrap_or(150) as usize;
@@ -579,9 +593,7 @@ fn kdtree(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
         return Err(format!("too few photons land on the surface seen by pixel {},{}", p.x, p.y));
     }
     let tree = KdTree::build(mine);
-    let normal = hit.ng;
-    let mut proj = Projection::new(scene, o.view.unwrap_or_else(|| Projection::facing(scene, normal)));
-    proj.depth = hit.p[proj.axis(2)];
+    let proj = surface_view(scene, o, &hit);
     let mut d = Drawing::new(scene, &proj, format!("a kd-tree over the {} photons on the surface seen by pixel {},{}", tree.len(), p.x, p.y), false);
     let nodes = tree.photons();
     let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
@@ -644,14 +656,12 @@ fn ppm(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
     small.camera = scene.camera.with_resolution(20, (20 * scene.camera.height / scene.camera.width.max(1)).max(1));
     let p = o.pixel.unwrap_or_else(|| default_pixel(scene));
     let p_small = UVec2::new(p.x * small.camera.width / scene.camera.width, p.y * small.camera.height / scene.camera.height);
-    let hit = query_point(&small, p_small).ok_or_else(|| format!("pixel {},{} sees no diffuse or glossy surface", p.x, p.y))?;
+    let hit = surface_seen(&small, p_small, p)?;
     let mut settings = o.settings.clone();
     settings.photons.global = o.photons.unwrap_or(20_000);
     let algo = ProgressivePhotonMapping::new();
     let mut frame = Frame::new(small.camera.width, small.camera.height);
-    let normal = hit.ng;
-    let mut proj = Projection::new(&small, o.view.unwrap_or_else(|| Projection::facing(&small, normal)));
-    proj.depth = hit.p[proj.axis(2)];
+    let proj = surface_view(&small, o, &hit);
     let mut d = Drawing::new(
         &small,
         &proj,

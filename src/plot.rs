@@ -29,6 +29,25 @@ fn font() -> &'static FontRef<'static> {
     FONT.get_or_init(|| FontRef::try_from_slice(FONT_FILE).expect("the shipped font parses"))
 }
 
+/// The glyphs of `text` at `size` with the pen position of each (advances and kerning), and the
+/// width of the whole.
+fn layout(text: &str, size: f32) -> (Vec<(GlyphId, f32)>, f32) {
+    let scaled = font().as_scaled(PxScale::from(11.0 * size));
+    let mut pen = 0.0;
+    let mut previous: Option<GlyphId> = None;
+    let mut glyphs = Vec::with_capacity(text.len());
+    for c in text.chars() {
+        let id = scaled.glyph_id(c);
+        if let Some(p) = previous {
+            pen += scaled.kern(p, id);
+        }
+        glyphs.push((id, pen));
+        pen += scaled.h_advance(id);
+        previous = Some(id);
+    }
+    (glyphs, pen)
+}
+
 /// A pixmap being drawn on.
 pub struct Plot {
     pub pixmap: Pixmap,
@@ -125,46 +144,27 @@ impl Plot {
     /// its licence) at `size` × 11 pixels to the em: `size` 1 gives capitals 8 pixels tall.
     pub fn text(&mut self, x: f32, y: f32, text: &str, size: f32, rgb: [u8; 3]) {
         let font = font();
-        let scaled = font.as_scaled(PxScale::from(11.0 * size));
-        let mut caret = x;
-        let baseline = y + scaled.ascent() * 0.8;
-        let mut previous: Option<GlyphId> = None;
+        let scale = PxScale::from(11.0 * size);
+        let baseline = y + font.as_scaled(scale).ascent() * 0.8;
         let (w, h) = (self.pixmap.width() as i32, self.pixmap.height() as i32);
-        for c in text.chars() {
-            let id = scaled.glyph_id(c);
-            if let Some(p) = previous {
-                caret += scaled.kern(p, id);
-            }
-            let glyph =
-                id.with_scale_and_position(scaled.scale(), ab_glyph::point(caret, baseline));
-            caret += scaled.h_advance(id);
-            previous = Some(id);
+        for (id, pen) in layout(text, size).0 {
+            let glyph = id.with_scale_and_position(scale, ab_glyph::point(x + pen, baseline));
             let Some(outline) = font.outline_glyph(glyph) else {
                 continue;
             };
             let bounds = outline.px_bounds();
             let pixels = self.pixmap.pixels_mut();
             outline.draw(|gx, gy, coverage| {
-                let (px, py) = (
-                    bounds.min.x as i32 + gx as i32,
-                    bounds.min.y as i32 + gy as i32,
-                );
+                let (px, py) = (bounds.min.x as i32 + gx as i32, bounds.min.y as i32 + gy as i32);
                 if px < 0 || py < 0 || px >= w || py >= h || coverage <= 0.0 {
                     return;
                 }
                 let d = &mut pixels[(py * w + px) as usize];
                 let a = coverage.min(1.0);
-                let mix = |src: u8, dst: u8| {
-                    (f32::from(src) * a + f32::from(dst) * (1.0 - a)).round() as u8
-                };
+                let mix = |src: u8, dst: u8| (f32::from(src) * a + f32::from(dst) * (1.0 - a)).round() as u8;
                 let alpha = mix(255, d.alpha());
                 // Premultiplied: an opaque ink over any destination.
-                if let Some(c) = PremultipliedColorU8::from_rgba(
-                    mix(rgb[0], d.red()).min(alpha),
-                    mix(rgb[1], d.green()).min(alpha),
-                    mix(rgb[2], d.blue()).min(alpha),
-                    alpha,
-                ) {
+                if let Some(c) = PremultipliedColorU8::from_rgba(mix(rgb[0], d.red()).min(alpha), mix(rgb[1], d.green()).min(alpha), mix(rgb[2], d.blue()).min(alpha), alpha) {
                     *d = c;
                 }
             });
@@ -174,18 +174,7 @@ impl Plot {
     /// Width of `text` at `size`.
     #[must_use]
     pub fn text_width(text: &str, size: f32) -> f32 {
-        let scaled = font().as_scaled(PxScale::from(11.0 * size));
-        let mut width = 0.0;
-        let mut previous: Option<GlyphId> = None;
-        for c in text.chars() {
-            let id = scaled.glyph_id(c);
-            if let Some(p) = previous {
-                width += scaled.kern(p, id);
-            }
-            width += scaled.h_advance(id);
-            previous = Some(id);
-        }
-        width
+        layout(text, size).1
     }
 
     /// Saves as PNG.

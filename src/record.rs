@@ -8,7 +8,7 @@
 //! a render on one thread of its own, so the events come in the order the integrator made them.
 
 use crate::bsdf::Bsdf;
-use crate::light::{Emission, Light};
+use crate::light::{Emission, Light, LightSample, Target};
 use crate::scene::{Intersection, Scene};
 use glam::Vec3;
 use std::cell::{Cell, RefCell};
@@ -167,4 +167,37 @@ pub fn light_start(light: &Light, index: usize, pick: f32, em: &Emission) {
         let normal = if infinite { em.dir } else { em.surface.map_or(em.dir, |(_, n, _)| n) };
         Event::LightStart(LightEnd { light: index as u32, pick, point: em.origin, normal, infinite })
     });
+}
+
+/// Records s = 0 on the background: the camera subpath left the scene from `from` along `dir` (the
+/// light end is drawn two scene radii away).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn background_hit(scene: &Scene, bg: u32, from: Vec3, dir: Vec3, t: u32, weight: f32, value: Vec3) {
+    if enabled() {
+        let far = from + dir * (2.0 * scene.bound_radius);
+        let end = LightEnd { light: bg, pick: scene.light_pmf(bg), point: far, normal: -dir, infinite: true };
+        camera_join(Join::EmitterHit, 0, t, far, from, Some(end), weight, value);
+    }
+}
+
+/// Records s = 0 on the surface of light `light` at `hit`.
+#[inline]
+pub fn emitter_hit(scene: &Scene, light: u32, hit: &Intersection, t: u32, weight: f32, value: Vec3) {
+    if enabled() {
+        let end = LightEnd { light, pick: scene.light_pmf(light), point: hit.p, normal: hit.ng, infinite: false };
+        camera_join(Join::EmitterHit, 0, t, hit.p, hit.p, Some(end), weight, value);
+    }
+}
+
+/// The light end of a light sample `ls` of light `light` (chosen with probability `pick`) taken
+/// from `x`: the sampled point, or for an infinite light a point two scene radii toward it.
+#[must_use]
+pub fn light_sample_end(scene: &Scene, light: usize, pick: f32, x: Vec3, ls: &LightSample) -> LightEnd {
+    let (point, normal, infinite) = match ls.target {
+        Target::Surface { p, n, .. } => (p, n, false),
+        Target::Point(p) => (p, -ls.wi, false),
+        Target::Infinite => (x + ls.wi * (2.0 * scene.bound_radius), -ls.wi, true),
+    };
+    LightEnd { light: light as u32, pick, point, normal, infinite }
 }

@@ -6,6 +6,12 @@ use cesta::record::{self, Event, Join};
 use cesta::render::{render_observed, Settings, Stop};
 use common::*;
 
+/// Renders `iterations` of `a` under the recorder, focused on `focus`: the film, its statistics and
+/// the events.
+fn recorded_render(scene: &cesta::scene::Scene, a: &dyn cesta::render::Algorithm, settings: &Settings, iterations: u32, focus: impl IntoIterator<Item = u64>) -> ((cesta::film::Film, cesta::render::RenderStats), Vec<(u64, Event)>) {
+    record::recorded(focus, || render_observed(scene, a, settings, Stop::Iterations(iterations), false, None, &mut |_, _| {})).unwrap()
+}
+
 /// Every contribution the film received is recorded, at its pixel: summing the recorded values per
 /// pixel gives the film, for every algorithm that records (one iteration, every item focused).
 #[test]
@@ -22,7 +28,7 @@ fn recorded_contributions_add_up_to_the_film() {
         let n = (scene.camera.width * scene.camera.height) as usize;
         for algo in algos {
             let a = (cesta::chapters::find(algo).unwrap().new)(&scene, &settings);
-            let ((film, stats), events) = record::recorded(0..4 * n as u64, || render_observed(&scene, a.as_ref(), &settings, Stop::Iterations(1), false, None, &mut |_, _| {})).unwrap();
+            let ((film, stats), events) = recorded_render(&scene, a.as_ref(), &settings, 1, 0..4 * n as u64);
             assert_eq!(stats.rejected, 0);
             let mut sum = vec![glam::Vec3::ZERO; n];
             let mut joins = 0;
@@ -55,11 +61,11 @@ fn recording_is_invisible_and_private() {
     for algo in ["pt", "bdpt", "bpm", "vcm"] {
         let a = (cesta::chapters::find(algo).unwrap().new)(&scene, &settings);
         let plain = cesta::render::render_with_threads(&scene, a.as_ref(), &settings, Stop::Iterations(2), 2, false, None).0.image();
-        let ((film, _), _) = record::recorded(0..256, || render_observed(&scene, a.as_ref(), &settings, Stop::Iterations(2), false, None, &mut |_, _| {})).unwrap();
+        let ((film, _), _) = recorded_render(&scene, a.as_ref(), &settings, 2, 0..256);
         assert_eq!(plain.pixels, film.image().pixels, "{algo}: recording changed the image");
     }
     let a = (cesta::chapters::find("bdpt").unwrap().new)(&scene, &settings);
-    let record_alone = || record::recorded([5, 77], || render_observed(&scene, a.as_ref(), &settings, Stop::Iterations(1), false, None, &mut |_, _| {})).unwrap().1;
+    let record_alone = || recorded_render(&scene, a.as_ref(), &settings, 1, [5, 77]).1;
     let alone = format!("{:?}", record_alone());
     let busy = AtomicBool::new(true);
     let others = std::thread::scope(|s| {
@@ -97,7 +103,7 @@ fn recorded_bdpt_weights_are_the_direct_weights_of_the_recorded_vertices() {
         let settings = Settings { seed: 9, max_length: 6, heuristic, ..Settings::default() };
         let n = (scene.camera.width * scene.camera.height) as u64;
         let a = (cesta::chapters::find("bdpt").unwrap().new)(&scene, &settings);
-        let (_, events) = record::recorded(0..n, || render_observed(&scene, a.as_ref(), &settings, Stop::Iterations(1), false, None, &mut |_, _| {})).unwrap();
+        let (_, events) = recorded_render(&scene, a.as_ref(), &settings, 1, 0..n);
         let (mut checked, mut short) = (0, 0);
         let mut by_join = std::collections::BTreeMap::new();
         for item in 0..n {
@@ -155,7 +161,7 @@ fn recorded_pt_contributions_re_evaluate_from_their_vertices() {
         let settings = Settings { seed: 5, max_length: 8, ..Settings::default() };
         let n = (scene.camera.width * scene.camera.height) as u64;
         let a = (cesta::chapters::find("pt").unwrap().new)(&scene, &settings);
-        let (_, events) = record::recorded(0..n, || render_observed(&scene, a.as_ref(), &settings, Stop::Iterations(1), false, None, &mut |_, _| {})).unwrap();
+        let (_, events) = recorded_render(&scene, a.as_ref(), &settings, 1, 0..n);
         let bsdf_at = |hit: &cesta::scene::Intersection, toward: Vec3| Bsdf::new(&scene.materials[hit.material as usize], hit.ng, hit.ns, (toward - hit.p).normalize());
         let (mut checked, mut skipped) = (0, 0);
         for item in 0..n {

@@ -27,8 +27,7 @@ use crate::render::{for_each_pixel, Algorithm, AlgorithmEntry, Settings};
 use crate::rng::Rng;
 use crate::film::Frame;
 use crate::geometry::Ray;
-use crate::light::Target;
-use crate::record::{self, Join, LightEnd, Side};
+use crate::record::{self, Join, Side};
 use crate::scene::Scene;
 use glam::Vec3;
 
@@ -66,11 +65,7 @@ impl PathTracer {
                         let light = &scene.lights[bg as usize];
                         let w = self.mis_emitter_hit(scene, settings, bg, prev_delta, prev_pdf_w, || light.pdf_li(prev_p, Vec3::ZERO, Vec3::ZERO));
                         l += beta * light.emitted(Vec3::ZERO, ray.d) * w;
-                        if record::enabled() {
-                            let far = prev_p + ray.d * (2.0 * scene.bound_radius);
-                            let end = LightEnd { light: bg, pick: scene.light_pmf(bg), point: far, normal: -ray.d, infinite: true };
-                            record::camera_join(Join::EmitterHit, 0, segments + 1, far, prev_p, Some(end), w, beta * light.emitted(Vec3::ZERO, ray.d) * w);
-                        }
+                        record::background_hit(scene, bg, prev_p, ray.d, segments + 1, w, beta * light.emitted(Vec3::ZERO, ray.d) * w);
                     }
                 }
                 break;
@@ -84,8 +79,7 @@ impl PathTracer {
                     if le.max_element() > 0.0 {
                         let w = self.mis_emitter_hit(scene, settings, li, prev_delta, prev_pdf_w, || light.pdf_li(prev_p, hit.p, hit.ng));
                         l += beta * le * w;
-                        let end = LightEnd { light: li, pick: scene.light_pmf(li), point: hit.p, normal: hit.ng, infinite: false };
-                        record::camera_join(Join::EmitterHit, 0, segments + 1, hit.p, hit.p, Some(end), w, beta * le * w);
+                        record::emitter_hit(scene, li, &hit, segments + 1, w, beta * le * w);
                     }
                 }
             }
@@ -110,13 +104,8 @@ impl PathTracer {
                         let w = if ls.delta { 1.0 } else { settings.heuristic.weight2(pmf * ls.pdf_w, q * e.pdf_w) };
                         l += beta * e.f_cos * ls.value * (w / pmf);
                         if record::enabled() {
-                            let (point, normal, infinite) = match ls.target {
-                                Target::Surface { p, n, .. } => (p, n, false),
-                                Target::Point(p) => (p, -ls.wi, false),
-                                Target::Infinite => (hit.p + ls.wi * (2.0 * scene.bound_radius), -ls.wi, true),
-                            };
-                            let end = LightEnd { light: li as u32, pick: pmf, point, normal, infinite };
-                            record::camera_join(Join::LightSample, 1, segments + 1, point, hit.p, Some(end), w, beta * e.f_cos * ls.value * (w / pmf));
+                            let end = record::light_sample_end(scene, li, pmf, hit.p, &ls);
+                            record::camera_join(Join::LightSample, 1, segments + 1, end.point, hit.p, Some(end), w, beta * e.f_cos * ls.value * (w / pmf));
                         }
                     }
                 }

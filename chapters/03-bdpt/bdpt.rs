@@ -492,11 +492,7 @@ impl Bdpt {
                     let w = weight(emitter_weight(w, specular), weighted);
                     let value = beta * light.emitted(Vec3::ZERO, ray.d) * w;
                     l += value;
-                    if record::enabled() {
-                        let far = prev + ray.d * (2.0 * scene.bound_radius);
-                        let end = LightEnd { light: bg, pick: scene.light_pmf(bg), point: far, normal: -ray.d, infinite: true };
-                        record::camera_join(Join::EmitterHit, 0, t, far, prev, Some(end), w, value);
-                    }
+                    record::background_hit(scene, bg, prev, ray.d, t, w, value);
                 }
                 break;
             };
@@ -514,8 +510,7 @@ impl Bdpt {
                         let w = ctx.weight_emitter_hit(&mis, pick * direct_pdf(light), pick * pa * pw);
                         let w = weight(emitter_weight(w, specular), weighted);
                         l += beta * le * w;
-                        let end = LightEnd { light: li, pick, point: hit.p, normal: hit.ng, infinite: false };
-                        record::camera_join(Join::EmitterHit, 0, t, hit.p, hit.p, Some(end), w, beta * le * w);
+                        record::emitter_hit(scene, li, &hit, t, w, beta * le * w);
                     }
                 }
             }
@@ -631,12 +626,7 @@ impl Bdpt {
             return (Vec3::ZERO, w, None);
         }
         // The point on the light, for the recorder only.
-        let end = record::enabled().then(|| match ls.target {
-            Target::Surface { p, n, .. } => LightEnd { light: li as u32, pick, point: p, normal: n, infinite: false },
-            Target::Point(p) => LightEnd { light: li as u32, pick, point: p, normal: -ls.wi, infinite: false },
-            Target::Infinite => LightEnd { light: li as u32, pick, point: hit.p + ls.wi * (2.0 * scene.bound_radius), normal: -ls.wi, infinite: true },
-        });
-        (value, w, end)
+        (value, w, record::enabled().then(|| record::light_sample_end(scene, li, pick, hit.p, &ls)))
     }
 
     /// s ≥ 2: light vertex `y` joined to camera vertex `hit` (BSDF `bsdf`, survival `q`): the value

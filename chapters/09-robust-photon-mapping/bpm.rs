@@ -239,11 +239,7 @@ impl Bpm {
                 if let (Some(bg), true, true) = (scene.background, specular, self.hittable_lights) {
                     let value = beta * scene.lights[bg as usize].emitted(Vec3::ZERO, ray.d);
                     l += value;
-                    if record::enabled() {
-                        let far = prev + ray.d * (2.0 * scene.bound_radius);
-                        let end = record::LightEnd { light: bg, pick: scene.light_pmf(bg), point: far, normal: -ray.d, infinite: true };
-                        record::camera_join(Join::EmitterHit, 0, j + 1, far, prev, Some(end), 1.0, value);
-                    }
+                    record::background_hit(scene, bg, prev, ray.d, j + 1, 1.0, value);
                 }
                 break;
             };
@@ -252,8 +248,7 @@ impl Bpm {
             if let (Some(li), true, true) = (hit.light(), specular, self.hittable_lights) {
                 let value = beta * scene.lights[li as usize].emitted(hit.ng, hit.wo);
                 l += value;
-                let end = record::LightEnd { light: li, pick: scene.light_pmf(li), point: hit.p, normal: hit.ng, infinite: false };
-                record::camera_join(Join::EmitterHit, 0, j + 1, hit.p, hit.p, Some(end), 1.0, value);
+                record::emitter_hit(scene, li, &hit, j + 1, 1.0, value);
             }
             if j == max {
                 break;
