@@ -10,9 +10,10 @@
 //! Run: `cargo bench --bench reference` (all), or `cargo bench --bench reference -- pt` to filter
 //! by algorithm name; `CESTA_BENCH_SECONDS=N` sets the time per measurement (default 6).
 //!
-//! `bpm-kd` and `vcm-kd` are `bpm` and `vcm` searching their light vertices with chapter 5's
-//! kd-tree instead of the hash grid (`--kd-tree`): `cargo bench --bench reference -- vcm vcm-kd`
-//! is the benchmark that chose the grid as the default.
+//! `ppm-kd`, `bpm-kd` and `vcm-kd` are `ppm`, `bpm` and `vcm` searching their photons or light
+//! vertices with chapter 5's kd-tree instead of the hash grid (`--kd-tree`):
+//! `cargo bench --bench reference -- vcm vcm-kd` is the benchmark that chose the grid as the
+//! default.
 //!
 //! `ppm` is classic PPM (chapter 8): its camera pass is traced once, SmallVCM's PPM re-traces it
 //! every iteration. Its photon pass stores as many photons as 512 × 512 light paths leave (the
@@ -36,10 +37,11 @@ const SCENES: [(&str, [f64; 6]); 5] = [
     ("cornell-large-glass-point.toml", [5.58, 6.40, 4.08, 1.71, 2.24, 1.18]),
 ];
 /// (name printed, algorithm, kd-tree search, index into the SmallVCM figures).
-const ALGOS: [(&str, &str, bool, usize); 8] = [
+const ALGOS: [(&str, &str, bool, usize); 9] = [
     ("pt", "pt", false, 0),
     ("lt", "lt", false, 1),
     ("ppm", "ppm", false, 2),
+    ("ppm-kd", "ppm", true, 2),
     ("bpm", "bpm", false, 3),
     ("bpm-kd", "bpm", true, 3),
     ("bdpt", "bdpt", false, 4),

@@ -137,7 +137,7 @@ pub struct RenderArgs {
     /// vcm, bpm: initial merging radius, as a fraction of the scene's bounding-sphere radius.
     #[arg(long, default_value_t = 0.003)]
     pub merge_radius: f32,
-    /// vcm, bpm: search light vertices with the kd-tree instead of the (faster) hash grid.
+    /// ppm, bpm, vcm: search photons or light vertices with the kd-tree instead of the (faster) hash grid.
     #[arg(long)]
     pub kd_tree: bool,
     /// vcm: without the connection techniques (then it is chapter 9's bpm).

@@ -116,6 +116,17 @@ fn nearest_and_within_match_brute_force() {
                 grid.within(x, |_, d| g.push(d));
                 g.sort_by(f32::total_cmp);
                 assert_eq!(g, expected, "{name}: hash grid, within {r} of {x}");
+                // A grid built for the larger radius 2r answers any smaller radius (PPM's shrinking
+                // radii), reading only the cells the ball overlaps.
+                let wide = HashGrid::build(tree.photons(), 2.0 * r);
+                for fraction in [1.0f32, 0.5, 0.3, 0.05] {
+                    let rr = 2.0 * r * fraction;
+                    let mut g = Vec::new();
+                    wide.within_radius(x, rr * rr, |_, d| g.push(d));
+                    g.sort_by(f32::total_cmp);
+                    let expected: Vec<f32> = all.iter().copied().filter(|d| *d < rr * rr).collect();
+                    assert_eq!(g, expected, "{name}: hash grid of radius {}, within {rr} of {x}", 2.0 * r);
+                }
             }
         }
     }

@@ -354,19 +354,34 @@ impl<T: Located> HashGrid<T> {
     }
 
     /// Calls `f(item, squared distance)` for every item within the grid's radius of `x`.
-    pub fn within<F: FnMut(&T, f32)>(&self, x: Vec3, mut f: F) {
+    pub fn within<F: FnMut(&T, f32)>(&self, x: Vec3, f: F) {
+        self.within_radius(x, self.radius2, f);
+    }
+
+    /// Calls `f(item, squared distance)` for every item within distance √`r2` of `x`, for any
+    /// `r2` up to the grid's radius² (progressive photon mapping's shrinking radii). Only the
+    /// cells the ball overlaps are read: on each axis x's cell, and its neighbour on the side where
+    /// the ball crosses the cell's face — 2 × 2 × 2 cells at the grid's radius, one for a ball well
+    /// inside its cell.
+    pub fn within_radius<F: FnMut(&T, f32)>(&self, x: Vec3, r2: f32, mut f: F) {
         if self.photons.is_empty() {
             return;
         }
-        // The 2 × 2 × 2 cells that the ball around x overlaps: x's cell and its neighbours on the
-        // side of each axis where x is in the upper or lower half.
+        let r2 = r2.min(self.radius2);
         let g = (x - self.origin) * self.inv_cell;
         let c = g.floor();
         let f3 = g - c;
+        // The radius in cells (at most ½), padded against rounding: an extra cell costs nothing.
+        let r = r2.sqrt() * self.inv_cell * (1.0 + 1e-5);
         let base = [c.x as i32, c.y as i32, c.z as i32];
-        let step = [if f3.x < 0.5 { -1 } else { 1 }, if f3.y < 0.5 { -1 } else { 1 }, if f3.z < 0.5 { -1 } else { 1 }];
+        // Per axis: the neighbour to look at (−1 or +1), or 0 if the ball stays in x's cell.
+        let side = |t: f32| if t < r { -1 } else if t + r > 1.0 { 1 } else { 0 };
+        let step = [side(f3.x), side(f3.y), side(f3.z)];
         let mut seen = [u32::MAX; 8];
         for (n, corner) in (0..8).enumerate() {
+            if (corner & 1 != 0 && step[0] == 0) || (corner & 2 != 0 && step[1] == 0) || (corner & 4 != 0 && step[2] == 0) {
+                continue;
+            }
             let cell = [
                 base[0] + if corner & 1 != 0 { step[0] } else { 0 },
                 base[1] + if corner & 2 != 0 { step[1] } else { 0 },
@@ -380,7 +395,7 @@ impl<T: Located> HashGrid<T> {
             seen[n] = b;
             for p in &self.photons[self.starts[b as usize] as usize..self.starts[b as usize + 1] as usize] {
                 let d2 = (p.location() - x).length_squared();
-                if d2 < self.radius2 {
+                if d2 < r2 {
                     f(p, d2);
                 }
             }

@@ -9,7 +9,9 @@
 //!    its throughput, a radius R (initially `--max-radius` times the scene's size, as in chapter 6),
 //!    a photon count N and an unnormalised flux τ.
 //! 2. **Photon passes**, one per iteration: `--photons` photons are traced (chapter 4) into a
-//!    kd-tree (chapter 5), and every point collects the M photons within its radius, with
+//!    search structure of chapter 5 — the hash grid, with cells for the largest radius left (it
+//!    is built anew every pass, and `cargo bench --bench reference -- ppm ppm-kd` measures it
+//!    faster than the kd-tree, which `--kd-tree` selects) — and every point collects the M photons within its radius, with
 //!    reflected flux Φ_M = Σ f_r Φ_p. Then (Hachisuka et al. 2008, eqs. 6–11)
 //!
 //!      N' = N + α M,   R' = R √((N + α M)/(N + M)),   τ' = (τ + Φ_M) (R'/R)²,
@@ -35,8 +37,8 @@
 //! ```
 
 use crate::bsdf::{Bsdf, Mode};
-use crate::chapters::kdtree::KdTree;
-use crate::chapters::photons::{trace_map, MapKind, PhotonSettings};
+use crate::chapters::kdtree::{HashGrid, KdTree};
+use crate::chapters::photons::{trace_map, MapKind, Photon, PhotonSettings};
 use crate::film::Frame;
 use crate::render::{Algorithm, AlgorithmEntry, Settings, DOMAIN_CAMERA};
 use crate::rng::Rng;
@@ -90,6 +92,12 @@ pub fn update(p: &mut MeasurementPoint, m: f32, phi_m: Vec3, alpha: f32) {
     p.r2 *= shrink;
     p.tau = (p.tau + phi_m) * shrink;
     p.n = n_new;
+}
+
+/// Where a photon pass's photons are searched.
+enum Search {
+    Tree(KdTree),
+    Grid(HashGrid),
 }
 
 struct State {
@@ -175,20 +183,31 @@ impl Algorithm for ProgressivePhotonMapping {
         let s = PhotonSettings { global: settings.photons.global, caustic: 0, max_length: settings.max_length.saturating_sub(1), seed: settings.seed, iteration };
         let map = trace_map(scene, &s, MapKind::Global, s.global);
         state.photons_emitted += map.emitted;
-        let tree = KdTree::build(map.photons);
+        // The photons in a search structure: the hash grid of chapter 5 with cells for the largest
+        // radius any point still has, or (`--kd-tree`) chapter 5's kd-tree.
+        let search = if settings.photons.kd_tree {
+            Search::Tree(KdTree::build(map.photons))
+        } else {
+            let r_max = state.points.iter().fold(0.0f32, |r2, p| r2.max(p.r2)).sqrt();
+            Search::Grid(HashGrid::build(&map.photons, r_max.max(f32::MIN_POSITIVE)))
+        };
         state.points.par_iter_mut().for_each(|p| {
             let Some(bsdf) = Bsdf::new(&scene.materials[p.hit.material as usize], p.hit.ng, p.hit.ns, p.hit.wo) else { return };
             let n = if p.hit.wo.dot(p.hit.ng) >= 0.0 { p.hit.ng } else { -p.hit.ng };
             let ns = bsdf.shading_normal();
             let (mut m, mut phi) = (0.0f32, Vec3::ZERO);
-            tree.within(p.hit.p, p.r2, |ph, _| {
+            let gather = |ph: &Photon, _| {
                 let wi = ph.from_direction();
                 let cos = wi.dot(ns).abs();
                 if wi.dot(n) > 0.0 && cos > 0.0 {
                     m += 1.0;
                     phi += bsdf.eval(wi, Mode::Radiance).f_cos / cos * ph.flux();
                 }
-            });
+            };
+            match &search {
+                Search::Tree(t) => t.within(p.hit.p, p.r2, gather),
+                Search::Grid(g) => g.within_radius(p.hit.p, p.r2, gather),
+            }
             update(p, m, phi, ALPHA);
         });
         // The current estimate of every pixel: L = τ / (π R² N_emitted).
