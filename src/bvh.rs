@@ -6,6 +6,7 @@
 
 use crate::geometry::{gamma_slab, Aabb, Ray};
 use glam::{BVec4A, Vec3, Vec3A, Vec4};
+use std::mem::MaybeUninit;
 
 #[derive(Clone, Copy, Debug)]
 #[repr(C)]
@@ -28,7 +29,7 @@ struct Node4 {
 
 const LEAF: u32 = 1 << 31;
 /// Traversal stack entries. A 4-wide level adds at most 3, so a tree of depth ≤ 15 fits; the build
-/// guarantees that (see `Bvh::build`). The array is cleared for every ray, so it is kept small.
+/// guarantees that (see `Bvh::build`).
 const STACK: usize = 48;
 const EMPTY: u32 = u32::MAX;
 
@@ -280,12 +281,8 @@ impl Bvh {
         let (o, inv) = Self::ray_lanes(ray);
         let mut t_max = ray.t_max;
         let mut best = None;
-        let mut stack = [(0u32, 0.0f32); STACK];
-        let mut sp = 1;
-        stack[0] = (0, 0.0);
-        while sp > 0 {
-            sp -= 1;
-            let (code, t_enter) = stack[sp];
+        let mut stack = Stack::<(u32, f32)>::new((0, 0.0));
+        while let Some((code, t_enter)) = stack.pop() {
             if t_enter > t_max {
                 continue;
             }
@@ -321,8 +318,7 @@ impl Bvh {
                 }
             }
             for &lane in &lanes[..k] {
-                stack[sp] = (node.child[lane], t_in[lane]);
-                sp += 1;
+                stack.push((node.child[lane], t_in[lane]));
             }
         }
         best
@@ -338,12 +334,8 @@ impl Bvh {
             return (0..self.order.len()).any(|i| leaf(i, ray.t_max));
         }
         let (o, inv) = Self::ray_lanes(ray);
-        let mut stack = [0u32; STACK];
-        let mut sp = 1;
-        stack[0] = 0;
-        while sp > 0 {
-            sp -= 1;
-            let code = stack[sp];
+        let mut stack = Stack::<u32>::new(0);
+        while let Some(code) = stack.pop() {
             if code & LEAF != 0 {
                 let start = ((code & !LEAF) >> 3) as usize;
                 if (start..start + (code & 7) as usize).any(|i| leaf(i, ray.t_max)) {
@@ -355,12 +347,44 @@ impl Bvh {
             let bits = Self::enter(node, &o, &inv, ray.t_max).0.bitmask();
             for lane in 0..4 {
                 if bits & (1 << lane) != 0 && node.child[lane] != EMPTY {
-                    stack[sp] = node.child[lane];
-                    sp += 1;
+                    stack.push(node.child[lane]);
                 }
             }
         }
         false
+    }
+}
+
+/// The traversal stack: a fixed array that is not cleared for every ray (clearing [`STACK`] entries
+/// cost more than many a traversal of a small scene). Only entries below `len` are ever read.
+struct Stack<T: Copy> {
+    items: [MaybeUninit<T>; STACK],
+    len: usize,
+}
+
+impl<T: Copy> Stack<T> {
+    #[inline(always)]
+    fn new(first: T) -> Self {
+        let mut s = Stack { items: [const { MaybeUninit::uninit() }; STACK], len: 0 };
+        s.push(first);
+        s
+    }
+
+    #[inline(always)]
+    fn push(&mut self, v: T) {
+        // Indexing checks the bound: the build keeps trees shallow enough (see `Bvh::build`).
+        self.items[self.len] = MaybeUninit::new(v);
+        self.len += 1;
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<T> {
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        // SAFETY: every entry below `len` was written by `push` before `len` passed it.
+        Some(unsafe { self.items[self.len].assume_init() })
     }
 }
 

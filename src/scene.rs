@@ -346,21 +346,29 @@ impl Scene {
     #[must_use]
     pub fn intersect(&self, ray: &Ray) -> Option<Intersection> {
         count_ray();
-        let sh = RayShear::new(ray.d);
+        // The shear is made when the first triangle is tested (many rays reach only spheres' boxes).
+        let mut sh = None;
         let mut bary = [0.0f32; 3];
-        let (t, i) = self.bvh.closest(ray, |i, t_max| match self.prims[i].shape {
+        let (t, i) = self.bvh.closest(ray, |i, t_max| self.hit_primitive(ray, &mut sh, i, t_max, &mut bary))?;
+        // `bary` holds the last triangle accepted, which is the closest (t only decreases).
+        Some(self.interaction(ray, t, i as u32, bary))
+    }
+
+    /// The distance at which `ray` hits primitive `i` before `t_max`, if it does (and for a
+    /// triangle its barycentrics into `bary`).
+    #[inline(always)]
+    fn hit_primitive(&self, ray: &Ray, sh: &mut Option<RayShear>, i: usize, t_max: f32, bary: &mut [f32; 3]) -> Option<f32> {
+        match self.prims[i].shape {
             Shape::Triangle { p } => {
                 if ray.skips(i as u32) {
                     return None;
                 }
-                let h = intersect_triangle(ray, &sh, &p, t_max)?;
-                bary = h.b;
+                let h = intersect_triangle(ray, sh.get_or_insert_with(|| RayShear::new(ray.d)), &p, t_max)?;
+                *bary = h.b;
                 Some(h.t)
             }
             Shape::Sphere { centre, radius, .. } => intersect_sphere(ray, centre, radius, t_max, ray.skips(i as u32)),
-        })?;
-        // `bary` holds the last triangle accepted, which is the closest (t only decreases).
-        Some(self.interaction(ray, t, i as u32, bary))
+        }
     }
 
     fn interaction(&self, ray: &Ray, t: f32, prim: u32, bary: [f32; 3]) -> Intersection {
@@ -400,14 +408,9 @@ impl Scene {
     #[must_use]
     pub fn occluded(&self, ray: &Ray) -> bool {
         count_ray();
-        let sh = RayShear::new(ray.d);
-        self.bvh.any(ray, |i, t_max| {
-            let skip = ray.skips(i as u32);
-            match self.prims[i].shape {
-                Shape::Triangle { p } => !skip && intersect_triangle(ray, &sh, &p, t_max).is_some(),
-                Shape::Sphere { centre, radius, .. } => intersect_sphere(ray, centre, radius, t_max, skip).is_some(),
-            }
-        })
+        let mut sh = None;
+        let mut bary = [0.0f32; 3];
+        self.bvh.any(ray, |i, t_max| self.hit_primitive(ray, &mut sh, i, t_max, &mut bary).is_some())
     }
 
     /// Whether the light sample's `target` (reached from `from` along `wi`) is visible: a shadow ray.
