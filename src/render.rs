@@ -217,7 +217,6 @@ impl Splats {
     }
 }
 
-const LIGHT_BLOCK: u64 = 1024;
 const BLOCKS_PER_BATCH: u64 = 64;
 
 /// Runs `f(path_index, rng, splats)` for `count` light paths in parallel; the splats are added to
@@ -226,36 +225,56 @@ pub fn for_each_light_path<F>(settings: &Settings, iteration: u32, count: u64, f
 where
     F: Fn(u64, &mut Rng, &mut Splats) + Sync,
 {
+    map_light_paths(settings, iteration, count, frame, || (), |i, rng, splats, ()| f(i, rng, splats));
+}
+
+/// Light paths are traced in blocks of this many: block `b` holds paths `b · LIGHT_BLOCK ..`.
+pub const LIGHT_BLOCK: u64 = 1024;
+
+/// As [`for_each_light_path`], with a value `R` per block of [`LIGHT_BLOCK`] paths that the
+/// paths of that block add to (`f(path_index, rng, splats, &mut r)`, in path order); returns the
+/// blocks' values in block order, whatever the thread count. What an algorithm stores per light
+/// path goes there without a lock or a per-path allocation.
+pub fn map_light_paths<R, I, F>(settings: &Settings, iteration: u32, count: u64, frame: &mut Frame, init: I, f: F) -> Vec<R>
+where
+    R: Send,
+    I: Fn() -> R + Sync,
+    F: Fn(u64, &mut Rng, &mut Splats, &mut R) + Sync,
+{
     let blocks = count.div_ceil(LIGHT_BLOCK);
+    let mut out = Vec::with_capacity(blocks as usize);
     let mut first = 0;
     while first < blocks {
         let last = (first + BLOCKS_PER_BATCH).min(blocks);
-        let results: Vec<Splats> = (first..last)
+        let results: Vec<(Splats, R)> = (first..last)
             .into_par_iter()
             .map(|b| {
                 let mut splats = Splats::default();
+                let mut r = init();
                 for i in b * LIGHT_BLOCK..((b + 1) * LIGHT_BLOCK).min(count) {
                     let mut rng = Rng::for_item(settings.seed, iteration as u64, DOMAIN_LIGHT, i);
                     if crate::record::enabled() {
                         crate::record::begin_item(i);
                     }
-                    f(i, &mut rng, &mut splats);
+                    f(i, &mut rng, &mut splats, &mut r);
                 }
                 if crate::record::enabled() {
                     crate::record::end_item();
                 }
                 flush_rays();
-                splats
+                (splats, r)
             })
             .collect();
-        for s in results {
+        for (s, r) in results {
             for (p, v) in s.items {
                 frame.pixels[p as usize] += v;
             }
             frame.rejected += s.rejected;
+            out.push(r);
         }
         first = last;
     }
+    out
 }
 
 /// When to stop.

@@ -45,13 +45,12 @@ use crate::chapters::photons::Photon;
 use crate::chapters::ppm::{radius2_schedule, ALPHA};
 use crate::film::Frame;
 use crate::geometry::Ray;
-use crate::render::{for_each_light_path, for_each_pixel_splatting, Algorithm, AlgorithmEntry, Settings, Splats};
+use crate::render::{for_each_pixel_splatting, map_light_paths, Algorithm, AlgorithmEntry, Settings, Splats, LIGHT_BLOCK};
 use crate::rng::Rng;
 use crate::scene::{Intersection, Scene};
 use crate::record::{self, Join};
 use glam::{Vec2, Vec3};
 use std::f32::consts::PI;
-use std::sync::Mutex;
 
 pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "bpm",
@@ -106,12 +105,24 @@ enum Search {
     Grid(HashGrid<MergeVertex>),
 }
 
+/// The light subpaths of one block of [`LIGHT_BLOCK`] paths, as they are traced: their
+/// vertices back to back (if kept) and their merge records.
+#[derive(Default)]
+struct Block<'a> {
+    vertices: Vec<PathVertex<'a>>,
+    /// Path k of the block is `vertices[starts[k] .. starts[k + 1]]`.
+    starts: Vec<u32>,
+    records: Vec<MergeVertex>,
+    /// The path being traced.
+    scratch: Vec<PathVertex<'a>>,
+}
+
 /// The light subpaths of one iteration: each path's non-specular vertices (kept only if asked:
 /// VCM connects to them, BPM does not), and a search structure over all of them for the
 /// iteration's radius.
 pub struct LightVertices<'a> {
-    /// Path `i`'s vertices, in order of length.
-    paths: Vec<Vec<PathVertex<'a>>>,
+    /// The paths, block by block (none unless kept).
+    blocks: Vec<Block<'a>>,
     search: Option<Search>,
     /// The squared merging radius r_i².
     pub r2: f32,
@@ -132,18 +143,31 @@ impl<'a> LightVertices<'a> {
         (keep_paths, search, kd_tree): (bool, bool, bool),
         trace: impl Fn(&mut Rng, &mut Vec<PathVertex<'a>>, &mut Splats) + Sync,
     ) -> Self {
-        let traced: Mutex<Vec<(u64, Vec<PathVertex<'a>>)>> = Mutex::new(Vec::with_capacity(paths as usize));
-        for_each_light_path(settings, iteration, paths, frame, |i, rng, splats| {
-            let mut v = Vec::new();
-            trace(rng, &mut v, splats);
-            v.shrink_to_fit();
-            traced.lock().unwrap_or_else(|e| e.into_inner()).push((i, v));
+        // Each block of paths stores into its own buffers, in path order: no lock, no allocation
+        // per path, and the same store for every thread count.
+        let mut blocks = map_light_paths(settings, iteration, paths, frame, Block::default, |i, rng, splats, block| {
+            block.scratch.clear();
+            trace(rng, &mut block.scratch, splats);
+            if search {
+                block.records.extend(block.scratch.iter().map(MergeVertex::of));
+            }
+            if keep_paths {
+                block.starts.push(block.vertices.len() as u32);
+                block.vertices.extend_from_slice(&block.scratch);
+            }
+            if (i + 1) % LIGHT_BLOCK == 0 || i + 1 == paths {
+                // The block's last path: give back what its buffers' doubling left spare.
+                block.vertices.shrink_to_fit();
+                block.records.shrink_to_fit();
+                block.scratch = Vec::new();
+            }
         });
-        // The threads finish paths in any order; sorting makes the store the same for every count.
-        let mut traced = traced.into_inner().unwrap_or_else(|e| e.into_inner());
-        traced.sort_unstable_by_key(|(i, _)| *i);
         let search = search.then(|| {
-            let records: Vec<MergeVertex> = traced.iter().flat_map(|(_, v)| v.iter().map(MergeVertex::of)).collect();
+            let mut records = Vec::with_capacity(blocks.iter().map(|b| b.records.len()).sum());
+            for b in &mut blocks {
+                records.extend_from_slice(&b.records);
+                b.records = Vec::new();
+            }
             if kd_tree {
                 let photons: Vec<Photon> = records
                     .iter()
@@ -155,14 +179,25 @@ impl<'a> LightVertices<'a> {
                 Search::Grid(HashGrid::build(&records, r2.sqrt()))
             }
         });
-        let paths = if keep_paths { traced.into_iter().map(|(_, v)| v).collect() } else { Vec::new() };
-        LightVertices { paths, search, r2 }
+        if keep_paths {
+            for b in &mut blocks {
+                b.starts.push(b.vertices.len() as u32);
+            }
+        } else {
+            blocks.clear();
+        }
+        LightVertices { blocks, search, r2 }
     }
 
     /// The stored vertices of light path `i`, in order of length (none unless kept).
     #[must_use]
     pub fn path(&self, i: usize) -> &[PathVertex<'a>] {
-        self.paths.get(i).map_or(&[], Vec::as_slice)
+        let (b, k) = (i / LIGHT_BLOCK as usize, i % LIGHT_BLOCK as usize);
+        let Some(block) = self.blocks.get(b) else { return &[] };
+        match (block.starts.get(k), block.starts.get(k + 1)) {
+            (Some(&start), Some(&end)) => &block.vertices[start as usize..end as usize],
+            _ => &[],
+        }
     }
 
     /// Vertex merging at camera vertex z_j (`hit`, with `bsdf`, survival probability `q` and MIS
