@@ -279,6 +279,19 @@ fn to_heap_order(photons: &mut [Photon]) {
     }
 }
 
+/// Asks the processor to bring the cache line at `p` in (a hint; nothing is read).
+#[inline(always)]
+fn prefetch<T>(p: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch is only a hint: it reads nothing architecturally and cannot fault, and
+    // `p` points into (or one past the end of) a live slice.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p.cast::<i8>());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
+
 /// Anything with a position that a [`HashGrid`] can hold: photons here, chapter 9's light vertices.
 pub trait Located: Copy + Default {
     fn location(&self) -> Vec3;
@@ -377,8 +390,12 @@ impl<T: Located> HashGrid<T> {
         // Per axis: the neighbour to look at (−1 or +1), or 0 if the ball stays in x's cell.
         let side = |t: f32| if t < r { -1 } else if t + r > 1.0 { 1 } else { 0 };
         let step = [side(f3.x), side(f3.y), side(f3.z)];
-        let mut seen = [u32::MAX; 8];
-        for (n, corner) in (0..8).enumerate() {
+        // First the buckets, each once (two cells can share one), then their bounds, then their
+        // items: the bounds' loads and the items' first cache lines do not wait on one another, so
+        // the processor overlaps their cache misses instead of taking them one after the other.
+        let mut buckets = [0u32; 8];
+        let mut n = 0;
+        for corner in 0..8 {
             if (corner & 1 != 0 && step[0] == 0) || (corner & 2 != 0 && step[1] == 0) || (corner & 4 != 0 && step[2] == 0) {
                 continue;
             }
@@ -388,12 +405,22 @@ impl<T: Located> HashGrid<T> {
                 base[2] + if corner & 4 != 0 { step[2] } else { 0 },
             ];
             let b = self.bucket(cell);
-            // Two cells can share a bucket: visit each bucket once.
-            if seen[..n].contains(&b) {
-                continue;
+            if !buckets[..n].contains(&b) {
+                buckets[n] = b;
+                n += 1;
             }
-            seen[n] = b;
-            for p in &self.photons[self.starts[b as usize] as usize..self.starts[b as usize + 1] as usize] {
+        }
+        let mut ranges = [(0usize, 0usize); 8];
+        for (range, &b) in ranges.iter_mut().zip(&buckets[..n]) {
+            *range = (self.starts[b as usize] as usize, self.starts[b as usize + 1] as usize);
+            let items = &self.photons[range.0..range.1];
+            prefetch(items.as_ptr());
+            if std::mem::size_of_val(items) > 64 {
+                prefetch(items.as_ptr().cast::<u8>().wrapping_add(64));
+            }
+        }
+        for &(start, end) in &ranges[..n] {
+            for p in &self.photons[start..end] {
                 let d2 = (p.location() - x).length_squared();
                 if d2 < r2 {
                     f(p, d2);
