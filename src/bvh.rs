@@ -355,8 +355,9 @@ impl Bvh {
     }
 }
 
-/// The traversal stack: a fixed array that is not cleared for every ray (clearing [`STACK`] entries
-/// cost more than many a traversal of a small scene). Only entries below `len` are ever read.
+/// The traversal stack: a fixed array that is not cleared for every ray (clearing its [`STACK`]
+/// entries cost several per cent of `pt` in the small reference scenes). Only entries below `len`
+/// are ever read.
 struct Stack<T: Copy> {
     items: [MaybeUninit<T>; STACK],
     len: usize,

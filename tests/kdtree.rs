@@ -132,6 +132,21 @@ fn nearest_and_within_match_brute_force() {
     }
 }
 
+/// A query just past the middle of its cell, with an item just across the face it is nearer to
+/// and within the radius: the grid must look at that neighbour, whatever the rounding padding.
+#[test]
+fn hash_grid_looks_across_the_nearer_face() {
+    // Radius ½: cells of side 1 from the origin, which the first item fixes at (0, 0, 0). Far
+    // items make the hash table large, so the wrong neighbour's bucket does not hold the item too.
+    let mut items = vec![photon(Vec3::ZERO), photon(Vec3::new(1.000_000_2, 0.2, 0.2))];
+    items.extend((0..4096).map(|i| photon(Vec3::new(100.0 + (i % 16) as f32, 100.0 + (i / 16 % 16) as f32, 100.0 + (i / 256) as f32))));
+    let grid = HashGrid::build(&items, 0.5);
+    let x = Vec3::new(0.500_000_3, 0.2, 0.2);
+    let mut found = Vec::new();
+    grid.within(x, |p, _| found.push(p.position()));
+    assert_eq!(found, vec![items[1].position()], "the item {} away across the face", (items[1].position() - x).length());
+}
+
 #[test]
 fn empty_tree_and_grid_answer_nothing() {
     let tree = KdTree::build(Vec::new());

@@ -387,8 +387,17 @@ impl<T: Located> HashGrid<T> {
         // The radius in cells (at most ½), padded against rounding: an extra cell costs nothing.
         let r = r2.sqrt() * self.inv_cell * (1.0 + 1e-5);
         let base = [c.x as i32, c.y as i32, c.z as i32];
-        // Per axis: the neighbour to look at (−1 or +1), or 0 if the ball stays in x's cell.
-        let side = |t: f32| if t < r { -1 } else if t + r > 1.0 { 1 } else { 0 };
+        // Per axis: the neighbour to look at, on the side of the nearer face (a ball of at most
+        // half a cell reaches one side only), or 0 if the ball stays in x's cell.
+        let side = |t: f32| {
+            if t < 0.5 {
+                if t < r { -1 } else { 0 }
+            } else if t + r > 1.0 {
+                1
+            } else {
+                0
+            }
+        };
         let step = [side(f3.x), side(f3.y), side(f3.z)];
         // First the buckets, each once (two cells can share one), then their bounds, then their
         // items: the bounds' loads and the items' first cache lines do not wait on one another, so

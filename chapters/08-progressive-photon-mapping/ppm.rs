@@ -188,7 +188,8 @@ impl Algorithm for ProgressivePhotonMapping {
         let search = if settings.photons.kd_tree {
             Search::Tree(KdTree::build(map.photons))
         } else {
-            let r_max = state.points.iter().fold(0.0f32, |r2, p| r2.max(p.r2)).sqrt();
+            // Padded so that rounding in √ never leaves a point's r² above the grid's.
+            let r_max = state.points.iter().fold(0.0f32, |r2, p| r2.max(p.r2)).sqrt() * (1.0 + 1e-5);
             Search::Grid(HashGrid::build(&map.photons, r_max.max(f32::MIN_POSITIVE)))
         };
         state.points.par_iter_mut().for_each(|p| {
