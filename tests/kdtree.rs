@@ -147,6 +147,51 @@ fn hash_grid_looks_across_the_nearer_face() {
     assert_eq!(found, vec![items[1].position()], "the item {} away across the face", (items[1].position() - x).length());
 }
 
+/// Far from the grid's origin (thousands of cells, where a coordinate's rounding is far larger
+/// than the padding of a radius), with items placed just inside and just outside the ball across
+/// every face and corner of the query's cell: `within_radius` finds exactly what brute force finds,
+/// for the grid's radius and smaller ones.
+#[test]
+fn hash_grid_is_exact_far_from_its_origin() {
+    let mut rng = Rng::new(17, 3);
+    // Cells of side 0.74 (not a power of two, so cell coordinates are rounded) from an origin that
+    // is not zero either, which the first item fixes (it is the smallest corner).
+    let grid_r = 0.37f32;
+    let side = 2.0 * grid_r;
+    let origin = Vec3::new(0.1234, -0.4567, 0.789);
+    let mut items = vec![photon(origin)];
+    let mut queries = Vec::new();
+    for _ in 0..300 {
+        let cell = Vec3::new(3000.0 + (rng.uniform() * 64.0).floor(), 2000.0 + (rng.uniform() * 64.0).floor(), 5000.0 + (rng.uniform() * 64.0).floor());
+        for &r in &[grid_r, 0.2, 0.03] {
+            // Query points whose ball just touches a face of their cell, within a few rounding
+            // steps of the cell coordinates, on the lower or the upper side of each axis.
+            let mut edge = || {
+                let t = r / side + (rng.uniform() - 0.5) * 2e-3;
+                if rng.uniform() < 0.5 { t } else { 1.0 - t }
+            };
+            let x = origin + (cell + Vec3::new(edge(), edge(), edge())) * side;
+            for k in 0..27 {
+                let d = Vec3::new((k % 3) as f32 - 1.0, (k / 3 % 3) as f32 - 1.0, (k / 9) as f32 - 1.0);
+                let d = if d == Vec3::ZERO { Vec3::X } else { d.normalize() };
+                for scale in [0.9995f32, 0.99995, 1.00005, 1.0005] {
+                    items.push(photon(x + d * (r * scale)));
+                }
+            }
+            queries.push((x, r));
+        }
+    }
+    let grid = HashGrid::build(&items, grid_r);
+    for (x, r) in queries {
+        let mut got = Vec::new();
+        grid.within_radius(x, r * r, |_, d| got.push(d));
+        got.sort_by(f32::total_cmp);
+        let mut want: Vec<f32> = items.iter().map(|p| (p.position() - x).length_squared()).filter(|&d| d < r * r).collect();
+        want.sort_by(f32::total_cmp);
+        assert_eq!(got, want, "within {r} of {x}");
+    }
+}
+
 #[test]
 fn empty_tree_and_grid_answer_nothing() {
     let tree = KdTree::build(Vec::new());

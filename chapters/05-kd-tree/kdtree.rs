@@ -23,8 +23,8 @@
 //! - [`KdTree::within`]: every photon within a fixed radius (for progressive photon mapping and VCM).
 //!
 //! For comparison, [`HashGrid`] is the structure SmallVCM merges with: photons sorted into cells of
-//! a fixed size by a spatial hash. It answers a fixed-radius query by looking at 8 cells and nothing
-//! else, but cannot answer "the k nearest". `cargo bench --bench kdtree` measures both.
+//! a fixed size by a spatial hash. It answers a fixed-radius query by looking at (at most) 8 cells
+//! and nothing else, but cannot answer "the k nearest". `cargo bench --bench kdtree` measures both.
 
 use crate::chapters::photons::Photon;
 use glam::Vec3;
@@ -307,7 +307,7 @@ impl Located for Photon {
 /// A spatial hash grid for fixed-radius queries (Teschner et al. 2003; SmallVCM's `HashGrid`):
 /// cells of side 2r, hashed into a table as long as the item count; each cell's items stored
 /// contiguously (a counting sort), so a query reads them in order. A query within r of x needs
-/// only the 2 × 2 × 2 cells around x. Generic over what it stores (photons by default).
+/// at most the 2 × 2 × 2 cells around x. Generic over what it stores (photons by default).
 #[derive(Clone, Debug, Default)]
 pub struct HashGrid<T = Photon> {
     photons: Vec<T>,
@@ -381,45 +381,44 @@ impl<T: Located> HashGrid<T> {
             return;
         }
         let r2 = r2.min(self.radius2);
-        let g = (x - self.origin) * self.inv_cell;
-        let c = g.floor();
-        let f3 = g - c;
-        // The radius in cells (at most ½), padded against rounding: an extra cell costs nothing.
-        let r = r2.sqrt() * self.inv_cell * (1.0 + 1e-5);
-        let base = [c.x as i32, c.y as i32, c.z as i32];
-        // Per axis: the neighbour to look at, on the side of the nearer face (a ball of at most
-        // half a cell reaches one side only), or 0 if the ball stays in x's cell.
-        let side = |t: f32| {
-            if t < 0.5 {
-                if t < r { -1 } else { 0 }
-            } else if t + r > 1.0 {
-                1
-            } else {
-                0
+        // The cells the ball's box overlaps, per axis, found with the rounding that placed the
+        // items (it keeps their order), the radius padded by a few ulps of the coordinates: every
+        // item within the ball lies in one of them. x's own cell first, then the neighbour below
+        // and the one above if the box reaches them (one side only for a ball of at most half a
+        // cell, barring rounding).
+        let pad = r2.sqrt() * (1.0 + 1e-5) + (x - self.origin).abs().max_element() * 1e-6;
+        let (lo, c, hi) = (self.cell(x - Vec3::splat(pad)), self.cell(x), self.cell(x + Vec3::splat(pad)));
+        let span = |a: usize| {
+            let mut cells = [c[a]; 3];
+            let mut n = 1;
+            if lo[a] < c[a] {
+                cells[n] = c[a] - 1;
+                n += 1;
             }
+            if hi[a] > c[a] {
+                cells[n] = c[a] + 1;
+                n += 1;
+            }
+            (cells, n)
         };
-        let step = [side(f3.x), side(f3.y), side(f3.z)];
+        let ((xs, nx), (ys, ny), (zs, nz)) = (span(0), span(1), span(2));
         // First the buckets, each once (two cells can share one), then their bounds, then their
         // items: the bounds' loads and the items' first cache lines do not wait on one another, so
         // the processor overlaps their cache misses instead of taking them one after the other.
-        let mut buckets = [0u32; 8];
+        let mut buckets = [0u32; 27];
         let mut n = 0;
-        for corner in 0..8 {
-            if (corner & 1 != 0 && step[0] == 0) || (corner & 2 != 0 && step[1] == 0) || (corner & 4 != 0 && step[2] == 0) {
-                continue;
-            }
-            let cell = [
-                base[0] + if corner & 1 != 0 { step[0] } else { 0 },
-                base[1] + if corner & 2 != 0 { step[1] } else { 0 },
-                base[2] + if corner & 4 != 0 { step[2] } else { 0 },
-            ];
-            let b = self.bucket(cell);
-            if !buckets[..n].contains(&b) {
-                buckets[n] = b;
-                n += 1;
+        for &cz in &zs[..nz] {
+            for &cy in &ys[..ny] {
+                for &cx in &xs[..nx] {
+                    let b = self.bucket([cx, cy, cz]);
+                    if !buckets[..n].contains(&b) {
+                        buckets[n] = b;
+                        n += 1;
+                    }
+                }
             }
         }
-        let mut ranges = [(0usize, 0usize); 8];
+        let mut ranges = [(0usize, 0usize); 27];
         for (range, &b) in ranges.iter_mut().zip(&buckets[..n]) {
             *range = (self.starts[b as usize] as usize, self.starts[b as usize + 1] as usize);
             let items = &self.photons[range.0..range.1];

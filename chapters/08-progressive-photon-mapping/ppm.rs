@@ -185,12 +185,14 @@ impl Algorithm for ProgressivePhotonMapping {
         state.photons_emitted += map.emitted;
         // The photons in a search structure: the hash grid of chapter 5 with cells for the largest
         // radius any point still has, or (`--kd-tree`) chapter 5's kd-tree.
-        let search = if settings.photons.kd_tree {
+        // Padded so that rounding in √ never leaves a point's r² above the grid's.
+        let r_max = state.points.iter().fold(0.0f32, |r2, p| r2.max(p.r2)).sqrt() * (1.0 + 1e-5);
+        let search = if settings.photons.kd_tree || !(r_max > 0.0) {
+            // (No radius left at all, `--max-radius 0`: nothing can be gathered, and a grid of
+            // zero-sized cells would put every photon into one.)
             Search::Tree(KdTree::build(map.photons))
         } else {
-            // Padded so that rounding in √ never leaves a point's r² above the grid's.
-            let r_max = state.points.iter().fold(0.0f32, |r2, p| r2.max(p.r2)).sqrt() * (1.0 + 1e-5);
-            Search::Grid(HashGrid::build(&map.photons, r_max.max(f32::MIN_POSITIVE)))
+            Search::Grid(HashGrid::build(&map.photons, r_max))
         };
         state.points.par_iter_mut().for_each(|p| {
             let Some(bsdf) = Bsdf::new(&scene.materials[p.hit.material as usize], p.hit.ng, p.hit.ns, p.hit.wo) else { return };
