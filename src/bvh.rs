@@ -355,9 +355,9 @@ impl Bvh {
     }
 }
 
-/// The traversal stack: a fixed array that is not cleared for every ray (clearing its [`STACK`]
-/// entries cost several per cent of `pt` in the small reference scenes). Only entries below `len`
-/// are ever read.
+/// The traversal stack: a fixed array that is not cleared for every ray (nothing reads an entry
+/// that was not pushed, so clearing its [`STACK`] entries is wasted work). Only entries below
+/// `len` are ever read.
 struct Stack<T: Copy> {
     items: [MaybeUninit<T>; STACK],
     len: usize,
