@@ -373,9 +373,9 @@ impl<T: Located> HashGrid<T> {
 
     /// Calls `f(item, squared distance)` for every item within distance √`r2` of `x`, for any
     /// `r2` up to the grid's radius² (progressive photon mapping's shrinking radii). Only the
-    /// cells the ball overlaps are read: on each axis x's cell, and its neighbour on the side where
-    /// the ball crosses the cell's face — 2 × 2 × 2 cells at the grid's radius, one for a ball well
-    /// inside its cell.
+    /// cells the ball's box reaches are read: on each axis x's cell, and the neighbour across a
+    /// face the box crosses — 2 × 2 × 2 cells at the grid's radius, one for a ball well inside its
+    /// cell.
     pub fn within_radius<F: FnMut(&T, f32)>(&self, x: Vec3, r2: f32, mut f: F) {
         if self.photons.is_empty() {
             return;

@@ -11,8 +11,9 @@
 //! 2. **Photon passes**, one per iteration: `--photons` photons are traced (chapter 4) into a
 //!    search structure of chapter 5 — the hash grid, with cells for the largest radius left (it
 //!    is built anew every pass, and `cargo bench --bench reference -- ppm ppm-kd` measures it
-//!    faster than the kd-tree, which `--kd-tree` selects) — and every point collects the M photons within its radius, with
-//!    reflected flux Φ_M = Σ f_r Φ_p. Then (Hachisuka et al. 2008, eqs. 6–11)
+//!    faster than the kd-tree, which `--kd-tree` selects) — and every point collects the M
+//!    photons within its radius, with reflected flux Φ_M = Σ f_r Φ_p. Then (Hachisuka et al.
+//!    2008, eqs. 6–11)
 //!
 //!      N' = N + α M,   R' = R √((N + α M)/(N + M)),   τ' = (τ + Φ_M) (R'/R)²,
 //!
