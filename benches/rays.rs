@@ -1,6 +1,6 @@
 //! Ray casting alone: closest-hit and shadow rays per second on the five glossy reference variants,
-//! single-threaded, with the BVH and with brute force over every primitive. The rays are those a
-//! path tracer casts after its first bounce: from the first camera hit, in a cosine-distributed
+//! single-threaded, with the BVH and without it (every triangle tested, eight at a time: the
+//! "brute" columns). The rays are those a path tracer casts after its first bounce: from the first camera hit, in a cosine-distributed
 //! direction about the normal (closest hit), and from that point to a uniformly chosen other hit
 //! (a shadow segment). Fixed seed; the rays are made before the clock starts.
 //!

@@ -52,7 +52,7 @@ pub struct Bvh {
 }
 
 /// Scenes with this many primitives or fewer are intersected without traversal.
-pub const BRUTE_FORCE_MAX: usize = 4;
+pub const BRUTE_FORCE_MAX: usize = 24;
 
 const BINS: usize = 16;
 /// Leaves the SAH may keep whole when splitting does not pay (the 4-wide encoding holds up to 7).

@@ -10,6 +10,8 @@
 
 use crate::math::gamma;
 use glam::Vec3;
+/// One vector of packet lanes.
+type Lanes = wide::f32x8;
 
 /// No primitive.
 pub const NO_PRIM: u32 = u32::MAX;
@@ -162,6 +164,132 @@ pub fn intersect_triangle(ray: &Ray, sh: &RayShear, p: &[Vec3; 3], t_max: f32) -
         return None;
     }
     Some(TriHit { t, b: [u * inv, v * inv, w * inv] })
+}
+
+/// Triangles per packet: sixteen single-precision lanes fill one AVX-512 register.
+pub const LANES: usize = 8;
+
+/// Up to [`LANES`] triangles in structure-of-arrays form, for testing one ray against all of them
+/// at once (`intersect_packet`). Small scenes test every packet instead of traversing a BVH.
+#[derive(Clone, Debug)]
+pub struct TrianglePacket {
+    /// Coordinate `a` of vertex `k`, lane by lane: `v[k][a]`. An empty lane holds NaN, which no
+    /// ray hits.
+    v: [[Lanes; 3]; 3],
+    /// The primitive of each lane (`NO_PRIM` for an empty one).
+    pub prim: [u32; LANES],
+}
+
+impl TrianglePacket {
+    /// Packs `(primitive, vertices)` pairs, [`LANES`] to a packet.
+    #[must_use]
+    pub fn pack(triangles: &[(u32, [Vec3; 3])]) -> Vec<TrianglePacket> {
+        triangles
+            .chunks(LANES)
+            .map(|chunk| {
+                let mut v = [[[f32::NAN; LANES]; 3]; 3];
+                let mut prim = [NO_PRIM; LANES];
+                for (i, (p, vertices)) in chunk.iter().enumerate() {
+                    prim[i] = *p;
+                    for (k, vertex) in vertices.iter().enumerate() {
+                        for a in 0..3 {
+                            v[k][a][i] = vertex[a];
+                        }
+                    }
+                }
+                TrianglePacket { v: v.map(|k| k.map(Lanes::from)), prim }
+            })
+            .collect()
+    }
+}
+
+/// `intersect_triangle` for every lane of a packet at once, but for its last test: the lanes hit
+/// before `t_max` (candidates) and their distances.
+///
+/// Lane for lane it is the same arithmetic as the scalar test, so the same distances to the bit;
+/// the rejections become one acceptance mask, which also rejects NaN (the empty lanes). The last
+/// test, the conservative bound on t that keeps a ray from hitting the surface it leaves, is left
+/// to the caller: it almost never rejects a hit, so the caller runs the scalar test on the one
+/// candidate it keeps (which also gives the barycentrics) and searches again only if that fails.
+#[must_use]
+#[inline(always)]
+pub fn intersect_packet(ray: &Ray, sh: &RayShear, pk: &TrianglePacket, t_max: f32) -> PacketHits {
+    let (kx, ky, kz) = (sh.kx, sh.ky, sh.kz);
+    let o = ray.o.to_array();
+    let (sx, sy, sz) = (Lanes::splat(sh.s.x), Lanes::splat(sh.s.y), Lanes::splat(sh.s.z));
+    // Vertex k relative to the ray origin on the permuted axes, sheared: (x, y) and the unsheared z.
+    let vertex = |k: usize| {
+        let z = pk.v[k][kz] - Lanes::splat(o[kz]);
+        (pk.v[k][kx] - Lanes::splat(o[kx]) - sx * z, pk.v[k][ky] - Lanes::splat(o[ky]) - sy * z, z)
+    };
+    let ((ax, ay, az), (bx, by, bz), (cx, cy, cz)) = (vertex(0), vertex(1), vertex(2));
+    let mut u = cx * by - cy * bx;
+    let mut v = ax * cy - ay * cx;
+    let mut w = bx * ay - by * ax;
+    let zero = Lanes::ZERO;
+    // Edge functions of exactly zero are recomputed in double precision, as in the scalar test.
+    let zeros = (u.simd_eq(zero) | v.simd_eq(zero) | w.simd_eq(zero)).to_bitmask();
+    if zeros != 0 {
+        let (mut ua, mut va, mut wa) = (u.to_array(), v.to_array(), w.to_array());
+        let e = [ax, ay, bx, by, cx, cy].map(Lanes::to_array);
+        for i in (0..LANES).filter(|i| zeros >> i & 1 != 0) {
+            let [ax, ay, bx, by, cx, cy] = e.map(|c| c[i] as f64);
+            ua[i] = (cx * by - cy * bx) as f32;
+            va[i] = (ax * cy - ay * cx) as f32;
+            wa[i] = (bx * ay - by * ax) as f32;
+        }
+        (u, v, w) = (ua.into(), va.into(), wa.into());
+    }
+    // Inside the triangle or on its edges: not two edge functions of opposite signs.
+    let (lo, hi) = (u.fast_min(v).fast_min(w), u.fast_max(v).fast_max(w));
+    let outside = lo.simd_lt(zero) & hi.simd_gt(zero);
+    let det = u + v + w;
+    let (az, bz, cz) = (sz * az, sz * bz, sz * cz);
+    let tt = u * az + v * bz + w * cz;
+    // With the sign of det moved onto tt (exact), the range test 0 < tt/det ≤ t_max of either sign.
+    let sign = det & Lanes::splat(-0.0);
+    let (tt_s, det_abs) = (tt ^ sign, det.abs());
+    let in_range = tt_s.simd_gt(zero) & tt_s.simd_le(Lanes::splat(t_max) * det_abs);
+    let mut hits = (in_range & !outside).to_bitmask();
+    if hits != 0 {
+        for (i, &p) in pk.prim.iter().enumerate() {
+            if ray.skips(p) {
+                hits &= !(1 << i);
+            }
+        }
+    }
+    PacketHits { hits, t: tt * (Lanes::ONE / det) }
+}
+
+/// What [`intersect_packet`] finds: the lanes that pass every test of `intersect_triangle` but
+/// the last, the conservative bound on t, and their distances.
+#[derive(Clone, Copy, Debug)]
+pub struct PacketHits {
+    /// Bit i: lane i is a candidate.
+    pub hits: u32,
+    t: Lanes,
+}
+
+impl PacketHits {
+    /// The nearest candidate lane (the first of equals) and its distance.
+    #[must_use]
+    #[inline(always)]
+    pub fn nearest(&self) -> Option<(usize, f32)> {
+        if self.hits == 0 {
+            return None;
+        }
+        let t = self.t.to_array();
+        let mut best = self.hits.trailing_zeros() as usize;
+        let mut rest = self.hits & (self.hits - 1);
+        while rest != 0 {
+            let i = rest.trailing_zeros() as usize;
+            if t[i] < t[best] {
+                best = i;
+            }
+            rest &= rest - 1;
+        }
+        Some((best, t[best]))
+    }
 }
 
 /// A hit point on a triangle from barycentrics, with its absolute error bound (pbrt-v3 eq. 3.12).

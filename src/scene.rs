@@ -5,7 +5,8 @@ use crate::bsdf::{Lobe, Material};
 use crate::bvh::Bvh;
 use crate::camera::Camera;
 use crate::geometry::{
-    intersect_sphere, intersect_triangle, sphere_point, triangle_point, Aabb, Ray, RayShear, NO_PRIM,
+    intersect_packet, intersect_sphere, intersect_triangle, sphere_point, triangle_point, Aabb, Ray, RayShear, TrianglePacket, LANES,
+    NO_PRIM,
 };
 use crate::light::{Light, Target};
 use crate::math::offset_ray_origin;
@@ -164,7 +165,7 @@ impl SceneInfo {
             skipped += 1;
         }
         if self.triangles + self.spheres <= crate::bvh::BRUTE_FORCE_MAX {
-            s += &format!("  ray casting: BVH traversal ({} primitives are tested directly)\n", self.triangles + self.spheres);
+            s += &format!("  ray casting: BVH traversal ({} primitives are tested directly, triangles eight at a time)\n", self.triangles + self.spheres);
             skipped += 1;
         }
         if skipped == 0 {
@@ -211,6 +212,29 @@ pub struct Scene {
     geometric_normals: Vec<Vec3>,
     normals: Vec<[Vec3; 3]>,
     bvh: Bvh,
+    /// Where rays skip the BVH: every triangle in packets, and the other primitives' indices.
+    direct: Direct,
+}
+
+/// The primitives as brute force tests them: triangles eight at a time, spheres one by one.
+#[derive(Clone, Debug, Default)]
+struct Direct {
+    packets: Vec<TrianglePacket>,
+    spheres: Vec<u32>,
+}
+
+impl Direct {
+    fn new(prims: &[Primitive]) -> Self {
+        let mut triangles = Vec::new();
+        let mut spheres = Vec::new();
+        for (i, prim) in prims.iter().enumerate() {
+            match prim.shape {
+                Shape::Triangle { p } => triangles.push((i as u32, p)),
+                Shape::Sphere { .. } => spheres.push(i as u32),
+            }
+        }
+        Direct { packets: TrianglePacket::pack(&triangles), spheres }
+    }
 }
 
 /// What a scene is built from (the loader fills this; tests may too).
@@ -316,8 +340,9 @@ impl SceneBuilder {
             info,
             max_length: self.max_length,
             analytic: self.analytic,
-            prims,
             normals: self.normals,
+            direct: if bvh.brute_force { Direct::new(&prims) } else { Direct::default() },
+            prims,
             bvh,
         }
     }
@@ -340,6 +365,9 @@ impl Scene {
     /// Forces (or forbids) testing every primitive; for tests and measurements.
     pub fn set_brute_force(&mut self, on: bool) {
         self.bvh.brute_force = on;
+        if on && self.direct.packets.len() + self.direct.spheres.len() == 0 {
+            self.direct = Direct::new(&self.prims);
+        }
     }
 
     /// The closest hit along the ray.
@@ -362,20 +390,63 @@ impl Scene {
         let mut sh = None;
         let mut bary = [0.0f32; 3];
         let (t, i) = if self.bvh.brute_force {
-            let mut best = None;
-            let mut t_max = ray.t_max;
-            for i in 0..self.prims.len() {
-                if let Some(t) = self.hit_primitive(ray, &mut sh, i, t_max, &mut bary) {
-                    t_max = t;
-                    best = Some((t, i));
-                }
-            }
-            best
+            self.direct_closest(ray, &mut bary)
         } else {
             self.bvh.closest(ray, |i, t_max| self.hit_primitive(ray, &mut sh, i, t_max, &mut bary))
         }?;
         // `bary` holds the last triangle accepted, which is the closest (t only decreases).
         Some((t, i as u32, bary))
+    }
+
+    /// The closest hit without the BVH: the triangles a packet at a time, then the spheres.
+    ///
+    /// The packets leave out the bound on t that keeps a ray from hitting the surface it starts on
+    /// (see `intersect_packet`), so the triangle found is tested again in full. It almost always
+    /// passes; if not, every primitive is tested one by one.
+    #[inline(always)]
+    fn direct_closest(&self, ray: &Ray, bary: &mut [f32; 3]) -> Option<(f32, usize)> {
+        let mut best = None;
+        let mut t_max = ray.t_max;
+        let mut sh = None;
+        if !self.direct.packets.is_empty() {
+            let s = sh.insert(RayShear::new(ray.d));
+            let mut prim = NO_PRIM;
+            for pk in &self.direct.packets {
+                if let Some((lane, t)) = intersect_packet(ray, s, pk, t_max).nearest() {
+                    t_max = t;
+                    prim = pk.prim[lane];
+                }
+            }
+            if prim != NO_PRIM {
+                let i = prim as usize;
+                match self.hit_primitive(ray, &mut sh, i, ray.t_max, bary) {
+                    Some(t) if t == t_max => best = Some((t, i)),
+                    _ => return self.direct_closest_exact(ray, bary),
+                }
+            }
+        }
+        for &i in &self.direct.spheres {
+            if let Some(t) = self.hit_primitive(ray, &mut sh, i as usize, t_max, bary) {
+                t_max = t;
+                best = Some((t, i as usize));
+            }
+        }
+        best
+    }
+
+    /// Every primitive tested one by one, each in full.
+    #[cold]
+    fn direct_closest_exact(&self, ray: &Ray, bary: &mut [f32; 3]) -> Option<(f32, usize)> {
+        let mut sh = None;
+        let mut best = None;
+        let mut t_max = ray.t_max;
+        for i in 0..self.prims.len() {
+            if let Some(t) = self.hit_primitive(ray, &mut sh, i, t_max, bary) {
+                t_max = t;
+                best = Some((t, i));
+            }
+        }
+        best
     }
 
     /// The distance at which `ray` hits primitive `i` before `t_max`, if it does (and for a
@@ -436,7 +507,12 @@ impl Scene {
         let mut sh = None;
         let mut bary = [0.0f32; 3];
         if self.bvh.brute_force {
-            return (0..self.prims.len()).any(|i| self.hit_primitive(ray, &mut sh, i, ray.t_max, &mut bary).is_some());
+            return self.direct.spheres.iter().any(|&i| self.hit_primitive(ray, &mut sh, i as usize, ray.t_max, &mut bary).is_some())
+                || self.direct.packets.iter().any(|pk| {
+                    let h = intersect_packet(ray, sh.get_or_insert_with(|| RayShear::new(ray.d)), pk, ray.t_max);
+                    // Each candidate tested in full (see `direct_closest`); the first usually passes.
+                    (0..LANES).filter(|i| h.hits >> i & 1 != 0).any(|i| self.hit_primitive(ray, &mut sh, pk.prim[i] as usize, ray.t_max, &mut bary).is_some())
+                });
         }
         self.bvh.any(ray, |i, t_max| self.hit_primitive(ray, &mut sh, i, t_max, &mut bary).is_some())
     }

@@ -1,12 +1,35 @@
-//! Skipped work leaves the answer unchanged: scenes of at most 4 primitives are intersected
-//! without the BVH (`cesta info` lists it; `cargo bench --bench skip` times it), and every ray
-//! finds the same hit either way.
+//! Skipped work leaves the answer unchanged: scenes of at most 24 primitives are intersected
+//! without the BVH, their triangles eight at a time (`cesta info` lists it; `cargo bench --bench
+//! rays` times it), and every ray finds the same hit either way.
 
 mod common;
 use cesta::geometry::Ray;
 use cesta::rng::Rng;
 use cesta::sampling::sample_uniform_sphere;
+use cesta::scene::Scene;
 use common::*;
+use glam::Vec3;
+
+/// Casts `rays` with and without the BVH and asserts the same closest hits (primitive, distance
+/// and point, to the bit) and the same answers for shadow rays ending at `t_max`.
+fn same_hits_both_ways(scene: &mut Scene, rays: &[Ray], t_max: f32) -> usize {
+    let short = |r: &Ray| Ray { t_max, ..*r };
+    let cast = |scene: &Scene| {
+        let hits: Vec<_> = rays.iter().map(|r| scene.intersect(r).map(|h| (h.prim, h.t.to_bits(), h.p.to_array().map(f32::to_bits)))).collect();
+        let occluded: Vec<bool> = rays.iter().map(|r| scene.occluded(&short(r))).collect();
+        (hits, occluded)
+    };
+    let was = scene.brute_force();
+    scene.set_brute_force(true);
+    let (direct, occluded_direct) = cast(scene);
+    scene.set_brute_force(false);
+    let (bvh, occluded_bvh) = cast(scene);
+    scene.set_brute_force(was);
+    assert_eq!(direct, bvh);
+    assert_eq!(occluded_direct, occluded_bvh);
+    assert!(occluded_direct.iter().any(|o| *o) && occluded_direct.iter().any(|o| !*o));
+    direct.iter().filter(|h| h.is_some()).count()
+}
 
 #[test]
 fn direct_intersection_finds_the_bvh_hits() {
@@ -20,30 +43,52 @@ fn direct_intersection_finds_the_bvh_hits() {
             Ray::new(o, sample_uniform_sphere(rng.uniform2()))
         })
         .collect();
-    let short = |r: &Ray| Ray { t_max: 0.7, ..*r };
-    let direct: Vec<_> = rays.iter().map(|r| scene.intersect(r).map(|h| (h.prim, h.t))).collect();
-    let occluded_direct: Vec<bool> = rays.iter().map(|r| scene.occluded(&short(r))).collect();
-    scene.set_brute_force(false);
-    let bvh: Vec<_> = rays.iter().map(|r| scene.intersect(r).map(|h| (h.prim, h.t))).collect();
-    let occluded_bvh: Vec<bool> = rays.iter().map(|r| scene.occluded(&short(r))).collect();
-    assert_eq!(direct, bvh);
-    assert_eq!(occluded_direct, occluded_bvh);
-    let hits = direct.iter().filter(|h| h.is_some()).count();
+    let hits = same_hits_both_ways(&mut scene, &rays, 0.7);
     assert!(hits > 2_000 && hits < 19_000, "a fair share of rays hit the spheres: {hits}");
-    assert!(occluded_direct.iter().any(|o| *o) && occluded_direct.iter().any(|o| !*o));
     // And the image, bit for bit.
     let a = render(&scene, "bdpt", 2, 3, 10, 0);
-    scene.set_brute_force(true);
+    scene.set_brute_force(false);
     let b = render(&scene, "bdpt", 2, 3, 10, 0);
     assert_eq!(a.pixels, b.pixels);
 }
 
+/// The triangle packets against the BVH's one-by-one test: rays through the box, and rays that
+/// start on its edges, a few ulps inside, where the neighbouring wall lies within the rounding
+/// error. There the packets' candidate fails the full test and the search is repeated one
+/// primitive at a time (about 2 000 of these rays take that path, counted once by hand).
+#[test]
+fn triangle_packets_find_the_bvh_hits() {
+    let mut scene = shipped("cornell-small-spheres-point.toml", Some((32, 32)));
+    assert!(scene.brute_force(), "12 primitives: intersected directly");
+    let mut rng = Rng::new(9, 2);
+    let mut rays: Vec<Ray> = (0..20_000)
+        .map(|_| {
+            let o = (rng.uniform2().extend(rng.uniform()) - 0.5) * 2.0;
+            Ray::new(o, sample_uniform_sphere(rng.uniform2()))
+        })
+        .collect();
+    // From points on the box's edges, where two walls meet: rays that start on one wall without
+    // the usual offset, so the other wall is hit (or not) within the rounding error.
+    let (lo, hi) = (scene.bounds.min, scene.bounds.max);
+    for _ in 0..20_000 {
+        let (u, axis) = (rng.uniform(), (rng.next_u32() % 3) as usize);
+        let mut target = Vec3::select(glam::BVec3::new(rng.uniform() < 0.5, rng.uniform() < 0.5, rng.uniform() < 0.5), lo, hi);
+        target[axis] = lo[axis] + u * (hi[axis] - lo[axis]);
+        let Some(h) = scene.intersect(&Ray::new(Vec3::ZERO, target.normalize())) else { continue };
+        let o = h.p * (1.0 - 4e-7 * rng.uniform()); // up to a few ulps inside
+        rays.push(Ray { skip: [h.prim, cesta::geometry::NO_PRIM], ..Ray::new(o, sample_uniform_sphere(rng.uniform2())) });
+    }
+    assert!(rays.len() > 25_000, "the corner rays towards the back wall reach it: {}", rays.len());
+    let hits = same_hits_both_ways(&mut scene, &rays, 0.5);
+    assert!(hits > 15_000, "rays hit the box (which is open towards the camera): {hits}");
+}
+
 #[test]
 fn larger_scenes_keep_the_bvh() {
-    // Measured: on the 12 primitives of the point-light box, testing them all made `pt` 1.7×
-    // slower than the 4-wide BVH, so only scenes of at most 4 primitives skip it.
-    assert!(!shipped("cornell-small-spheres-point.toml", Some((8, 8))).brute_force());
-    assert!(!shipped("cornell-box.toml", Some((8, 8))).brute_force());
+    // Measured (`cargo bench --bench rays`): on the 11–22 primitives of the reference boxes the
+    // packets cast rays 1.03–1.2× as fast as the 4-wide BVH; the pool's 40 000 triangles need it.
+    assert!(shipped("cornell-small-spheres-sun.toml", Some((8, 8))).brute_force());
+    assert!(!shipped("pool-caustic.toml", Some((8, 8))).brute_force());
 }
 
 /// The furnace with its diffuse sphere turned to a mirror: only mirror and glass under a uniform
