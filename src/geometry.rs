@@ -203,6 +203,44 @@ impl TrianglePacket {
     }
 }
 
+/// Half-spaces `n · p ≥ d`, [`LANES`] to a packet, tested at once.
+#[derive(Clone, Debug, Default)]
+pub struct HalfSpaces {
+    /// Per packet: the normals' x, y and z, and d (an empty lane: n = 0, d = −∞).
+    planes: Vec<[Lanes; 4]>,
+}
+
+impl HalfSpaces {
+    #[must_use]
+    pub fn new(planes: &[(Vec3, f32)]) -> Self {
+        let planes = planes
+            .chunks(LANES)
+            .map(|chunk| {
+                let mut c = [[0.0; LANES], [0.0; LANES], [0.0; LANES], [f32::NEG_INFINITY; LANES]];
+                for (i, (n, d)) in chunk.iter().enumerate() {
+                    (c[0][i], c[1][i], c[2][i], c[3][i]) = (n.x, n.y, n.z, *d);
+                }
+                c.map(Lanes::from)
+            })
+            .collect();
+        HalfSpaces { planes }
+    }
+
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.planes.is_empty()
+    }
+
+    /// Whether both points lie in every half-space, or outside one by at most `eps`.
+    #[must_use]
+    #[inline(always)]
+    pub fn contain_both(&self, a: Vec3, b: Vec3, eps: f32) -> bool {
+        let side = |pl: &[Lanes; 4], p: Vec3| pl[0] * Lanes::splat(p.x) + pl[1] * Lanes::splat(p.y) + pl[2] * Lanes::splat(p.z) - pl[3];
+        let lo = Lanes::splat(-eps);
+        self.planes.iter().all(|pl| (side(pl, a).simd_ge(lo) & side(pl, b).simd_ge(lo)).all())
+    }
+}
+
 /// `intersect_triangle` for every lane of a packet at once, but for its last test: the lanes hit
 /// before `t_max` (candidates) and their distances.
 ///

@@ -5,7 +5,7 @@ use crate::bsdf::{Lobe, Material};
 use crate::bvh::Bvh;
 use crate::camera::Camera;
 use crate::geometry::{
-    intersect_packet, intersect_sphere, intersect_triangle, sphere_point, triangle_point, Aabb, Ray, RayShear, TrianglePacket, LANES,
+    intersect_packet, intersect_sphere, intersect_triangle, sphere_point, triangle_point, Aabb, Ray, RayShear, TrianglePacket, HalfSpaces, LANES,
     NO_PRIM,
 };
 use crate::light::{Light, Target};
@@ -89,6 +89,9 @@ pub struct SceneInfo {
     pub diffuse: bool,
     pub glossy: bool,
     pub specular: bool,
+    /// Triangles on the scene's hull (all the scene on one side of their plane), which shadow
+    /// rays between points inside it skip; counted where rays skip the BVH.
+    pub hull_faces: usize,
 }
 
 impl SceneInfo {
@@ -167,6 +170,9 @@ impl SceneInfo {
         if self.triangles + self.spheres <= crate::bvh::BRUTE_FORCE_MAX {
             s += &format!("  ray casting: BVH traversal ({} primitives are tested directly, triangles eight at a time)\n", self.triangles + self.spheres);
             skipped += 1;
+            if self.hull_faces > 0 {
+                s += &format!("  shadow rays: the {} hull faces, between two points inside the hull\n", self.hull_faces);
+            }
         }
         if skipped == 0 {
             s += "  nothing\n";
@@ -221,19 +227,83 @@ pub struct Scene {
 struct Direct {
     packets: Vec<TrianglePacket>,
     spheres: Vec<u32>,
+    /// The half-spaces in front of the hull faces: triangles with all the scene on one side of
+    /// their plane (a closed box's walls). A segment between two points inside all of them lies
+    /// inside, so it cannot cross a hull face: shadow rays then test only `inner_packets`.
+    hull: HalfSpaces,
+    inner_packets: Vec<TrianglePacket>,
+    hull_faces: usize,
+    /// How far outside a half-space a point may lie and still count as inside: a few ulps of
+    /// the scene's size, the rounding of points computed on its surfaces.
+    hull_eps: f32,
 }
 
+/// Scenes with more primitives than this skip the search for hull faces (it costs n²).
+const HULL_MAX: usize = 256;
+
 impl Direct {
-    fn new(prims: &[Primitive]) -> Self {
+    fn new(prims: &[Primitive], bound_radius: f32) -> Self {
+        let hull_eps = bound_radius * (-18.0f32).exp2();
         let mut triangles = Vec::new();
+        let mut inner = Vec::new();
         let mut spheres = Vec::new();
+        let mut planes: Vec<(Vec3, f32)> = Vec::new();
         for (i, prim) in prims.iter().enumerate() {
             match prim.shape {
-                Shape::Triangle { p } => triangles.push((i as u32, p)),
+                Shape::Triangle { p } => {
+                    triangles.push((i as u32, p));
+                    match (prims.len() <= HULL_MAX).then(|| hull_plane(prims, p, hull_eps)).flatten() {
+                        Some((n, d)) => {
+                            if !planes.iter().any(|&(m, e)| (m - n).abs().max_element() < 1e-6 && (e - d).abs() <= hull_eps) {
+                                planes.push((n, d));
+                            }
+                        }
+                        None => inner.push((i as u32, p)),
+                    }
+                }
                 Shape::Sphere { .. } => spheres.push(i as u32),
             }
         }
-        Direct { packets: TrianglePacket::pack(&triangles), spheres }
+        Direct {
+            hull_faces: triangles.len() - inner.len(),
+            packets: TrianglePacket::pack(&triangles),
+            spheres,
+            hull: HalfSpaces::new(&planes),
+            inner_packets: TrianglePacket::pack(&inner),
+            hull_eps,
+        }
+    }
+}
+
+/// The plane `n · x = d` of triangle `p`, oriented so that every primitive lies on its front
+/// (within `eps`), if one orientation does: then the triangle is a hull face.
+fn hull_plane(prims: &[Primitive], p: [Vec3; 3], eps: f32) -> Option<(Vec3, f32)> {
+    let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+    if n == Vec3::ZERO {
+        return None;
+    }
+    let d = n.dot(p[0]);
+    let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+    for prim in prims {
+        match prim.shape {
+            Shape::Triangle { p: q } => {
+                for v in q {
+                    lo = lo.min(n.dot(v) - d);
+                    hi = hi.max(n.dot(v) - d);
+                }
+            }
+            Shape::Sphere { centre, radius, .. } => {
+                lo = lo.min(n.dot(centre) - d - radius);
+                hi = hi.max(n.dot(centre) - d + radius);
+            }
+        }
+    }
+    if lo >= -eps {
+        Some((n, d))
+    } else if hi <= eps {
+        Some((-n, -d))
+    } else {
+        None
     }
 }
 
@@ -327,6 +397,8 @@ impl SceneBuilder {
                 Shape::Sphere { .. } => Vec3::ZERO,
             })
             .collect();
+        let direct = if bvh.brute_force { Direct::new(&prims, bound_radius) } else { Direct::default() };
+        info.hull_faces = direct.hull_faces;
         Scene {
             camera,
             geometric_normals,
@@ -341,7 +413,7 @@ impl SceneBuilder {
             max_length: self.max_length,
             analytic: self.analytic,
             normals: self.normals,
-            direct: if bvh.brute_force { Direct::new(&prims) } else { Direct::default() },
+            direct,
             prims,
             bvh,
         }
@@ -366,7 +438,7 @@ impl Scene {
     pub fn set_brute_force(&mut self, on: bool) {
         self.bvh.brute_force = on;
         if on && self.direct.packets.len() + self.direct.spheres.len() == 0 {
-            self.direct = Direct::new(&self.prims);
+            self.direct = Direct::new(&self.prims, self.bound_radius);
         }
     }
 
@@ -507,8 +579,12 @@ impl Scene {
         let mut sh = None;
         let mut bary = [0.0f32; 3];
         if self.bvh.brute_force {
-            return self.direct.spheres.iter().any(|&i| self.hit_primitive(ray, &mut sh, i as usize, ray.t_max, &mut bary).is_some())
-                || self.direct.packets.iter().any(|pk| {
+            // Between two points inside the hull no hull face can be in the way.
+            let d = &self.direct;
+            let inside = ray.t_max.is_finite() && !d.hull.is_empty() && d.hull.contain_both(ray.o, ray.o + ray.d * ray.t_max, d.hull_eps);
+            let packets = if inside { &d.inner_packets } else { &d.packets };
+            return d.spheres.iter().any(|&i| self.hit_primitive(ray, &mut sh, i as usize, ray.t_max, &mut bary).is_some())
+                || packets.iter().any(|pk| {
                     let h = intersect_packet(ray, sh.get_or_insert_with(|| RayShear::new(ray.d)), pk, ray.t_max);
                     // Each candidate tested in full (see `direct_closest`); the first usually passes.
                     (0..LANES).filter(|i| h.hits >> i & 1 != 0).any(|i| self.hit_primitive(ray, &mut sh, pk.prim[i] as usize, ray.t_max, &mut bary).is_some())

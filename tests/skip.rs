@@ -11,8 +11,11 @@ use common::*;
 use glam::Vec3;
 
 /// Casts `rays` with and without the BVH and asserts the same closest hits (primitive, distance
-/// and point, to the bit) and the same answers for shadow rays ending at `t_max`.
-fn same_hits_both_ways(scene: &mut Scene, rays: &[Ray], t_max: f32) -> usize {
+/// and point, to the bit) and the same answers for shadow rays ending at `t_max`. The rays from
+/// `on_edges` on start on an edge of the box (see below): there a shadow ray that skips the walls
+/// may find no occluder where testing them finds the neighbouring wall at a distance within the
+/// rounding error, a false hit; the reverse must never happen.
+fn same_hits_both_ways(scene: &mut Scene, rays: &[Ray], t_max: f32, on_edges: usize) -> usize {
     let short = |r: &Ray| Ray { t_max, ..*r };
     let cast = |scene: &Scene| {
         let hits: Vec<_> = rays.iter().map(|r| scene.intersect(r).map(|h| (h.prim, h.t.to_bits(), h.p.to_array().map(f32::to_bits)))).collect();
@@ -26,7 +29,9 @@ fn same_hits_both_ways(scene: &mut Scene, rays: &[Ray], t_max: f32) -> usize {
     let (bvh, occluded_bvh) = cast(scene);
     scene.set_brute_force(was);
     assert_eq!(direct, bvh);
-    assert_eq!(occluded_direct, occluded_bvh);
+    assert_eq!(occluded_direct[..on_edges], occluded_bvh[..on_edges]);
+    let false_hits = (on_edges..rays.len()).filter(|&i| occluded_direct[i] != occluded_bvh[i]).inspect(|&i| assert!(!occluded_direct[i], "ray {i}")).count();
+    assert!(false_hits * 1000 < rays.len().max(1), "{false_hits} false hits");
     assert!(occluded_direct.iter().any(|o| *o) && occluded_direct.iter().any(|o| !*o));
     direct.iter().filter(|h| h.is_some()).count()
 }
@@ -43,7 +48,7 @@ fn direct_intersection_finds_the_bvh_hits() {
             Ray::new(o, sample_uniform_sphere(rng.uniform2()))
         })
         .collect();
-    let hits = same_hits_both_ways(&mut scene, &rays, 0.7);
+    let hits = same_hits_both_ways(&mut scene, &rays, 0.7, rays.len());
     assert!(hits > 2_000 && hits < 19_000, "a fair share of rays hit the spheres: {hits}");
     // And the image, bit for bit.
     let a = render(&scene, "bdpt", 2, 3, 10, 0);
@@ -52,21 +57,25 @@ fn direct_intersection_finds_the_bvh_hits() {
     assert_eq!(a.pixels, b.pixels);
 }
 
-/// The triangle packets against the BVH's one-by-one test: rays through the box, and rays that
-/// start on its edges, a few ulps inside, where the neighbouring wall lies within the rounding
+/// The triangle packets against the BVH's one-by-one test, and shadow rays that skip the walls
+/// between points inside the box against those that test them: rays through the box and from
+/// outside it, and rays that start on its edges, a few ulps inside, where the neighbouring wall lies within the rounding
 /// error. There the packets' candidate fails the full test and the search is repeated one
 /// primitive at a time (about 2 000 of these rays take that path, counted once by hand).
 #[test]
 fn triangle_packets_find_the_bvh_hits() {
     let mut scene = shipped("cornell-small-spheres-point.toml", Some((32, 32)));
     assert!(scene.brute_force(), "12 primitives: intersected directly");
+    assert_eq!(scene.info.hull_faces, 10, "the five walls are the hull");
     let mut rng = Rng::new(9, 2);
+    // Origins inside the box and, a fifth of them, outside: shadow rays through a wall.
     let mut rays: Vec<Ray> = (0..20_000)
         .map(|_| {
-            let o = (rng.uniform2().extend(rng.uniform()) - 0.5) * 2.0;
+            let o = (rng.uniform2().extend(rng.uniform()) - 0.5) * 3.2;
             Ray::new(o, sample_uniform_sphere(rng.uniform2()))
         })
         .collect();
+    let on_edges = rays.len();
     // From points on the box's edges, where two walls meet: rays that start on one wall without
     // the usual offset, so the other wall is hit (or not) within the rounding error.
     let (lo, hi) = (scene.bounds.min, scene.bounds.max);
@@ -79,7 +88,7 @@ fn triangle_packets_find_the_bvh_hits() {
         rays.push(Ray { skip: [h.prim, cesta::geometry::NO_PRIM], ..Ray::new(o, sample_uniform_sphere(rng.uniform2())) });
     }
     assert!(rays.len() > 25_000, "the corner rays towards the back wall reach it: {}", rays.len());
-    let hits = same_hits_both_ways(&mut scene, &rays, 0.5);
+    let hits = same_hits_both_ways(&mut scene, &rays, 0.5, on_edges);
     assert!(hits > 15_000, "rays hit the box (which is open towards the camera): {hits}");
 }
 
