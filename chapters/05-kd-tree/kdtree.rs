@@ -305,9 +305,10 @@ impl Located for Photon {
 }
 
 /// A spatial hash grid for fixed-radius queries (Teschner et al. 2003; SmallVCM's `HashGrid`):
-/// cells of side 2r, hashed into a table as long as the item count; each cell's items stored
-/// contiguously (a counting sort), so a query reads them in order. A query within r of x needs
-/// at most the 2 × 2 × 2 cells around x. Generic over what it stores (photons by default).
+/// cells of side 2r (or more, `with_cells`), hashed into a table as long as the item count; each
+/// cell's items stored contiguously (a counting sort), so a query reads them in order. A query
+/// within r of x needs at most the 2 × 2 × 2 cells around x. Generic over what it stores
+/// (photons by default).
 #[derive(Clone, Debug, Default)]
 pub struct HashGrid<T = Photon> {
     photons: Vec<T>,
@@ -319,12 +320,24 @@ pub struct HashGrid<T = Photon> {
 }
 
 impl<T: Located> HashGrid<T> {
-    /// A grid for queries of radius `radius`.
+    /// A grid for queries of radius `radius`, with cells of side 2r.
     #[must_use]
     pub fn build(photons: &[T], radius: f32) -> Self {
+        Self::with_cells(photons, radius, 2.0 * radius)
+    }
+
+    /// A grid for queries of radius `radius` with cells of side `cell` (at least 2r). A query
+    /// box of side 2r reaches two cells per axis when the cells' side is 2r, so a query reads 8
+    /// buckets; with cells of side 4r it stays inside one cell per axis half the time and reads
+    /// 1.5³ ≈ 3.4 buckets on average, for about twice the candidates on a surface. Where every
+    /// query has the full radius (BPM, VCM), the fewer scattered reads win; where most balls are
+    /// smaller (PPM's shrinking radii), the smaller cells do.
+    #[must_use]
+    pub fn with_cells(photons: &[T], radius: f32, cell: f32) -> Self {
+        debug_assert!(cell >= 2.0 * radius, "a query must not reach beyond the neighbouring cells");
         let buckets = photons.len().max(1);
         let origin = photons.iter().fold(Vec3::splat(f32::INFINITY), |lo, p| lo.min(p.location()));
-        let mut g = HashGrid { photons: Vec::new(), starts: vec![0; buckets + 1], origin, inv_cell: 1.0 / (2.0 * radius), radius2: radius * radius };
+        let mut g = HashGrid { photons: Vec::new(), starts: vec![0; buckets + 1], origin, inv_cell: 1.0 / cell, radius2: radius * radius };
         let cells: Vec<u32> = photons.iter().map(|p| g.bucket(g.cell(p.location()))).collect();
         for &c in &cells {
             g.starts[c as usize + 1] += 1;

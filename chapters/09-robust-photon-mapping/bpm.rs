@@ -176,7 +176,10 @@ impl<'a> LightVertices<'a> {
                     .collect();
                 Search::Tree(KdTree::build(photons), records)
             } else {
-                Search::Grid(HashGrid::build(&records, r2.sqrt()))
+                // Cells of side 4r: every query has the full radius, and reading 3.4 buckets
+                // instead of 8 outweighs twice the candidates (`HashGrid::with_cells`).
+                let r = r2.sqrt();
+                Search::Grid(HashGrid::with_cells(&records, r, 4.0 * r))
             }
         });
         if keep_paths {
