@@ -7,6 +7,9 @@
 //! origin offset just past it (`math::offset_ray_origin`), which is scale-invariant; (3) a ray remembers
 //! the primitive it leaves, which a planar triangle can never hit again, and on which a sphere only
 //! counts its far root when the ray goes inwards.
+//!
+//! Small scenes test their triangles eight at a time (`intersect_packet`: the same test, lane for
+//! lane, in the SIMD vectors of the `wide` crate) instead of traversing a BVH.
 
 use crate::math::gamma;
 use glam::Vec3;
@@ -166,7 +169,7 @@ pub fn intersect_triangle(ray: &Ray, sh: &RayShear, p: &[Vec3; 3], t_max: f32) -
     Some(TriHit { t, b: [u * inv, v * inv, w * inv] })
 }
 
-/// Triangles per packet: sixteen single-precision lanes fill one AVX-512 register.
+/// Triangles per packet: eight single-precision lanes fill one AVX register.
 pub const LANES: usize = 8;
 
 /// Up to [`LANES`] triangles in structure-of-arrays form, for testing one ray against all of them

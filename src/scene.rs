@@ -233,8 +233,9 @@ struct Direct {
     hull: HalfSpaces,
     inner_packets: Vec<TrianglePacket>,
     hull_faces: usize,
-    /// How far outside a half-space a point may lie and still count as inside: a few ulps of
-    /// the scene's size, the rounding of points computed on its surfaces.
+    /// How far outside a half-space a point may lie and still count as inside: 2⁻¹⁸ of the
+    /// scene's size (32 ulps of its largest coordinates), above the rounding of points computed
+    /// on its surfaces.
     hull_eps: f32,
 }
 
