@@ -59,16 +59,17 @@ fn direct_intersection_finds_the_bvh_hits() {
 
 /// The triangle packets against the BVH's one-by-one test, and shadow rays that skip the walls
 /// between points inside the box against those that test them: rays through the box and from
-/// outside it, and rays that start on its edges, a few ulps inside, where the neighbouring wall lies within the rounding
-/// error. There the packets' candidate fails the full test and the search is repeated one
-/// primitive at a time (about 2 000 of these rays take that path, counted once by hand).
+/// outside it, and rays that start on its edges, a few ulps inside, where the neighbouring wall
+/// lies within the rounding error. There the packets' candidate fails the full test and the search
+/// is repeated one primitive at a time (about 2 000 of these rays take that path, counted once by
+/// hand).
 #[test]
 fn triangle_packets_find_the_bvh_hits() {
     let mut scene = shipped("cornell-small-spheres-point.toml", Some((32, 32)));
     assert!(scene.brute_force(), "12 primitives: intersected directly");
     assert_eq!(scene.info.hull_faces, 10, "the five walls are the hull");
     let mut rng = Rng::new(9, 2);
-    // Origins inside the box and, a fifth of them, outside: shadow rays through a wall.
+    // Origins inside the box and, about half of them, outside: shadow rays through a wall.
     let mut rays: Vec<Ray> = (0..20_000)
         .map(|_| {
             let o = (rng.uniform2().extend(rng.uniform()) - 0.5) * 3.2;
@@ -87,7 +88,7 @@ fn triangle_packets_find_the_bvh_hits() {
         let o = h.p * (1.0 - 4e-7 * rng.uniform()); // up to a few ulps inside
         rays.push(Ray { skip: [h.prim, cesta::geometry::NO_PRIM], ..Ray::new(o, sample_uniform_sphere(rng.uniform2())) });
     }
-    assert!(rays.len() > 25_000, "the corner rays towards the back wall reach it: {}", rays.len());
+    assert!(rays.len() > 25_000, "the edge rays reach a wall: {}", rays.len());
     let hits = same_hits_both_ways(&mut scene, &rays, 0.5, on_edges);
     assert!(hits > 15_000, "rays hit the box (which is open towards the camera): {hits}");
 }
@@ -95,7 +96,7 @@ fn triangle_packets_find_the_bvh_hits() {
 #[test]
 fn larger_scenes_keep_the_bvh() {
     // Measured (`cargo bench --bench rays`): on the 11–22 primitives of the reference boxes the
-    // packets cast rays 1.03–1.2× as fast as the 4-wide BVH; the pool's 40 000 triangles need it.
+    // packets cast rays 1.03–1.2× as fast as the 4-wide BVH; the pool's 45 000 triangles need it.
     assert!(shipped("cornell-small-spheres-sun.toml", Some((8, 8))).brute_force());
     assert!(!shipped("pool-caustic.toml", Some((8, 8))).brute_force());
 }
