@@ -176,9 +176,9 @@ pub const LANES: usize = 8;
 /// at once (`intersect_packet`). Small scenes test every packet instead of traversing a BVH.
 #[derive(Clone, Debug)]
 pub struct TrianglePacket {
-    /// Coordinate `a` of vertex `k`, lane by lane: `v[k][a]`. An empty lane holds NaN, which no
-    /// ray hits.
-    v: [[Lanes; 3]; 3],
+    /// Coordinate `a` of vertex `k`, lane by lane: `v[3k + a]`. An empty lane holds NaN, which
+    /// no ray hits.
+    v: [Lanes; 9],
     /// The primitive of each lane (`NO_PRIM` for an empty one).
     pub prim: [u32; LANES],
 }
@@ -187,46 +187,42 @@ impl TrianglePacket {
     /// Packs `(primitive, vertices)` pairs, [`LANES`] to a packet.
     #[must_use]
     pub fn pack(triangles: &[(u32, [Vec3; 3])]) -> Vec<TrianglePacket> {
-        triangles
-            .chunks(LANES)
-            .map(|chunk| {
-                let mut v = [[[f32::NAN; LANES]; 3]; 3];
-                let mut prim = [NO_PRIM; LANES];
-                for (i, (p, vertices)) in chunk.iter().enumerate() {
-                    prim[i] = *p;
-                    for (k, vertex) in vertices.iter().enumerate() {
-                        for a in 0..3 {
-                            v[k][a][i] = vertex[a];
-                        }
-                    }
-                }
-                TrianglePacket { v: v.map(|k| k.map(Lanes::from)), prim }
-            })
-            .collect()
+        let coords: Vec<[f32; 9]> = triangles.iter().map(|(_, p)| std::array::from_fn(|c| p[c / 3][c % 3])).collect();
+        let prims: Vec<[u32; 1]> = triangles.iter().map(|&(i, _)| [i]).collect();
+        soa(&coords, f32::NAN).into_iter().zip(soa(&prims, NO_PRIM)).map(|(v, [prim])| TrianglePacket { v: v.map(Lanes::from), prim }).collect()
     }
+}
+
+/// Items of `N` values each in structure-of-arrays form, [`LANES`] items to a block: value `c` of
+/// item `i` of a block is `block[c][i]`, and `empty` fills the lanes past the last item.
+fn soa<T: Copy, const N: usize>(items: &[[T; N]], empty: T) -> Vec<[[T; LANES]; N]> {
+    items
+        .chunks(LANES)
+        .map(|chunk| {
+            let mut block = [[empty; LANES]; N];
+            for (i, item) in chunk.iter().enumerate() {
+                for (c, &x) in item.iter().enumerate() {
+                    block[c][i] = x;
+                }
+            }
+            block
+        })
+        .collect()
 }
 
 /// Half-spaces `n · p ≥ d`, [`LANES`] to a packet, tested at once.
 #[derive(Clone, Debug, Default)]
 pub struct HalfSpaces {
-    /// Per packet: the normals' x, y and z, and d (an empty lane: n = 0, d = −∞).
+    /// Per packet: the normals' x, y and z, and d. An empty lane has n = 0 and d = 0, which every
+    /// point satisfies (0 ≥ −eps).
     planes: Vec<[Lanes; 4]>,
 }
 
 impl HalfSpaces {
     #[must_use]
     pub fn new(planes: &[(Vec3, f32)]) -> Self {
-        let planes = planes
-            .chunks(LANES)
-            .map(|chunk| {
-                let mut c = [[0.0; LANES], [0.0; LANES], [0.0; LANES], [f32::NEG_INFINITY; LANES]];
-                for (i, (n, d)) in chunk.iter().enumerate() {
-                    (c[0][i], c[1][i], c[2][i], c[3][i]) = (n.x, n.y, n.z, *d);
-                }
-                c.map(Lanes::from)
-            })
-            .collect();
-        HalfSpaces { planes }
+        let items: Vec<[f32; 4]> = planes.iter().map(|(n, d)| [n.x, n.y, n.z, *d]).collect();
+        HalfSpaces { planes: soa(&items, 0.0).into_iter().map(|b| b.map(Lanes::from)).collect() }
     }
 
     #[must_use]
@@ -260,8 +256,9 @@ pub fn intersect_packet(ray: &Ray, sh: &RayShear, pk: &TrianglePacket, t_max: f3
     let (sx, sy, sz) = (Lanes::splat(sh.s.x), Lanes::splat(sh.s.y), Lanes::splat(sh.s.z));
     // Vertex k relative to the ray origin on the permuted axes, sheared: (x, y) and the unsheared z.
     let vertex = |k: usize| {
-        let z = pk.v[k][kz] - Lanes::splat(o[kz]);
-        (pk.v[k][kx] - Lanes::splat(o[kx]) - sx * z, pk.v[k][ky] - Lanes::splat(o[ky]) - sy * z, z)
+        let c = |axis: usize| pk.v[3 * k + axis] - Lanes::splat(o[axis]);
+        let z = c(kz);
+        (c(kx) - sx * z, c(ky) - sy * z, z)
     };
     let ((ax, ay, az), (bx, by, bz), (cx, cy, cz)) = (vertex(0), vertex(1), vertex(2));
     let mut u = cx * by - cy * bx;
