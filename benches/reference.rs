@@ -18,9 +18,9 @@
 //! default.
 //!
 //! `ppm` is classic PPM (chapter 8): its camera pass is traced once, SmallVCM's PPM re-traces it
-//! every iteration. Its photon pass stores as many photons as 512 × 512 light paths leave (the
-//! ratio is measured first), so both trace the same light paths per iteration, and its initial
-//! radius is SmallVCM's (0.003 × the scene's radius) instead of chapter 6's 0.1.
+//! every iteration. Its photon pass traces exactly 512 × 512 photon paths (`--light-paths`), as
+//! SmallVCM's does, and its initial radius is SmallVCM's (0.003 × the scene's radius) instead of
+//! chapter 6's 0.1.
 
 use cesta::render::{render_with_threads, Settings, Stop};
 
@@ -50,14 +50,6 @@ const ALGOS: [(&str, &str, bool, usize); 9] = [
     ("vcm", "vcm", false, 5),
     ("vcm-kd", "vcm", true, 5),
 ];
-
-/// Photons stored per light path in `scene` (for `ppm`'s photon count).
-fn photons_per_path(scene: &cesta::scene::Scene) -> f64 {
-    use cesta::chapters::photons::{trace_map, MapKind, PhotonSettings};
-    let s = PhotonSettings { global: 100_000, caustic: 0, max_length: 9, seed: 1, iteration: 0 };
-    let map = trace_map(scene, &s, MapKind::Global, s.global);
-    map.photons.len() as f64 / map.emitted.max(1) as f64
-}
 
 /// One (scene, algorithm) measurement: what to render and what to compare with.
 struct Job {
@@ -107,8 +99,8 @@ fn main() {
             let mut settings = Settings { max_length: 10, seed: 1, ..Settings::default() };
             settings.photons.kd_tree = kd_tree;
             if algo == "ppm" {
-                let paths = u64::from(scene.camera.width * scene.camera.height);
-                settings.photons.global = (photons_per_path(scene) * paths as f64).round() as u64;
+                // As SmallVCM: one photon path per pixel and pass.
+                settings.light_paths = u64::from(scene.camera.width * scene.camera.height);
                 // SmallVCM's radius for all its merging methods: 0.003 × the scene's radius.
                 settings.photons.max_radius = settings.photons.merge_radius;
             }

@@ -96,7 +96,8 @@ pub struct RenderArgs {
     /// Override the scene's resolution, as WIDTHxHEIGHT.
     #[arg(long)]
     pub resolution: Option<String>,
-    /// Light paths per iteration for light-based algorithms (default: one per pixel).
+    /// Light paths per iteration for light-based algorithms (default: one per pixel); for ppm,
+    /// photon paths per pass instead of --photons stored.
     #[arg(long)]
     pub light_paths: Option<u64>,
     /// Output file(s): .png (tone-mapped), .exr or .pfm (linear). Repeat for several.

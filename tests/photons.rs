@@ -2,7 +2,7 @@
 //! the two maps, and determinism.
 
 mod common;
-use cesta::chapters::photons::{decode_rgbe, emit_photon, encode_rgbe, trace_map, trace_photon_maps, MapKind, Photon, PhotonSettings};
+use cesta::chapters::photons::{decode_rgbe, emit_photon, encode_rgbe, trace_map, trace_paths, trace_photon_maps, MapKind, Photon, PhotonSettings};
 use cesta::rng::Rng;
 use common::*;
 use glam::Vec3;
@@ -109,6 +109,26 @@ fn russian_roulette_keeps_the_flux() {
         let got = map.photons.len() as f64;
         assert!((got - n * per).abs() < 5.0 * sd, "a = {a}: {got} photons stored, expected {} ± {sd}", n * per);
     }
+}
+
+/// `trace_paths` emits exactly the paths asked for, whatever they store, with the same photons as
+/// `trace_map` traces from the same random streams: a map that one round of `trace_map` (32 768
+/// photon paths) fills is the same photon for photon, and fewer paths give its first photons.
+#[test]
+fn photon_paths_are_counted_exactly() {
+    let scene = shipped("cornell-large-glass-point.toml", None);
+    let s = PhotonSettings { global: 1, caustic: 0, max_length: 9, seed: 3, iteration: 2 };
+    let round = trace_map(&scene, &s, MapKind::Global, 1);
+    assert_eq!(round.emitted, 32_768);
+    let same = trace_paths(&scene, &s, MapKind::Global, 32_768);
+    assert_eq!(same.emitted, 32_768);
+    assert_eq!(same.scale, round.scale);
+    let bytes = |m: &cesta::chapters::photons::PhotonMap| m.photons.iter().map(|p| (p.position.map(f32::to_bits), p.dir, p.flux, p.segments)).collect::<Vec<_>>();
+    assert_eq!(bytes(&same), bytes(&round));
+    let fewer = trace_paths(&scene, &s, MapKind::Global, 10_001);
+    assert_eq!(fewer.emitted, 10_001);
+    assert!(fewer.photons.len() > 10_000 && fewer.photons.len() < round.photons.len() / 2, "{} photons", fewer.photons.len());
+    assert_eq!(bytes(&fewer), bytes(&round)[..fewer.photons.len()]);
 }
 
 /// The caustic map holds only L S+ D photons: in the default box they lie on diffuse surfaces and

@@ -219,28 +219,48 @@ pub fn trace_map(scene: &Scene, s: &PhotonSettings, kind: MapKind, target: u64) 
     if target == 0 || scene.light_distribution.is_empty() {
         return map;
     }
-    let domain = if kind == MapKind::Global { DOMAIN_GLOBAL } else { DOMAIN_CAUSTIC };
-    let mut next_batch = 0u64;
     while (map.photons.len() as u64) < target && map.emitted < target.saturating_mul(MAX_EMITTED_PER_STORED) {
-        let batches: Vec<Vec<Photon>> = (next_batch..next_batch + BATCHES_PER_ROUND)
-            .into_par_iter()
-            .map(|b| {
-                let mut out = Vec::new();
-                for i in b * BATCH..(b + 1) * BATCH {
-                    let mut rng = Rng::for_item(s.seed, s.iteration as u64, domain, i);
-                    trace_photon(scene, s.max_length, kind, &mut rng, &mut out);
-                }
-                out
-            })
-            .collect();
-        for b in batches {
-            map.photons.extend(b);
-        }
-        next_batch += BATCHES_PER_ROUND;
-        map.emitted = next_batch * BATCH;
+        let round = map.emitted..map.emitted + BATCHES_PER_ROUND * BATCH;
+        trace_range(scene, s, kind, round, &mut map);
     }
     map.scale = if map.emitted > 0 { 1.0 / map.emitted as f32 } else { 0.0 };
     map
+}
+
+/// Emits exactly `paths` photons (photon paths), whatever they store: progressive photon mapping
+/// with `--light-paths`, which then traces as many light paths per pass as SmallVCM.
+#[must_use]
+pub fn trace_paths(scene: &Scene, s: &PhotonSettings, kind: MapKind, paths: u64) -> PhotonMap {
+    let mut map = PhotonMap::default();
+    if !scene.light_distribution.is_empty() {
+        trace_range(scene, s, kind, 0..paths, &mut map);
+    }
+    map.scale = if map.emitted > 0 { 1.0 / map.emitted as f32 } else { 0.0 };
+    map
+}
+
+/// Traces photons `paths` (each with its own random stream), [`BATCH`] at a time in parallel,
+/// appending what they store to `map` in photon order.
+fn trace_range(scene: &Scene, s: &PhotonSettings, kind: MapKind, paths: std::ops::Range<u64>, map: &mut PhotonMap) {
+    let domain = if kind == MapKind::Global { DOMAIN_GLOBAL } else { DOMAIN_CAUSTIC };
+    let batches: Vec<Vec<Photon>> = (paths.start..paths.end)
+        .step_by(BATCH as usize)
+        .collect::<Vec<u64>>()
+        .into_par_iter()
+        .map(|first| {
+            let mut out = Vec::new();
+            for i in first..(first + BATCH).min(paths.end) {
+                let mut rng = Rng::for_item(s.seed, s.iteration as u64, domain, i);
+                trace_photon(scene, s.max_length, kind, &mut rng, &mut out);
+            }
+            out
+        })
+        .collect();
+    map.photons.reserve(batches.iter().map(Vec::len).sum());
+    for b in batches {
+        map.photons.extend(b);
+    }
+    map.emitted = paths.end;
 }
 
 /// Emits one photon: its first ray and its flux Φ_p = L_e cos θ / (P_l p_A p_ω) (per emitted photon;

@@ -8,7 +8,8 @@
 //!    non-specular surface its camera ray reaches, following mirrors and glass. Each point keeps
 //!    its throughput, a radius R (initially `--max-radius` times the scene's size, as in chapter 6),
 //!    a photon count N and an unnormalised flux τ.
-//! 2. **Photon passes**, one per iteration: `--photons` photons are traced (chapter 4) into a
+//! 2. **Photon passes**, one per iteration: `--photons` photons are traced (chapter 4; or, with
+//!    `--light-paths N`, exactly N photon paths, whatever they store) into a
 //!    search structure of chapter 5 — the hash grid, with cells for the largest radius left (it
 //!    is built anew every pass, and `cargo bench --bench reference -- ppm ppm-kd` measures it
 //!    faster than the kd-tree, which `--kd-tree` selects) — and every point collects the M
@@ -39,7 +40,7 @@
 
 use crate::bsdf::{Bsdf, Mode};
 use crate::chapters::kdtree::{HashGrid, KdTree};
-use crate::chapters::photons::{trace_map, MapKind, Photon, PhotonSettings};
+use crate::chapters::photons::{trace_map, trace_paths, MapKind, Photon, PhotonSettings};
 use crate::film::Frame;
 use crate::render::{Algorithm, AlgorithmEntry, Settings, DOMAIN_CAMERA};
 use crate::rng::Rng;
@@ -182,7 +183,8 @@ impl Algorithm for ProgressivePhotonMapping {
         let state = guard.get_or_insert_with(|| camera_pass(scene, settings));
         // The photon pass of this iteration.
         let s = PhotonSettings { global: settings.photons.global, caustic: 0, max_length: settings.max_length.saturating_sub(1), seed: settings.seed, iteration };
-        let map = trace_map(scene, &s, MapKind::Global, s.global);
+        // `--photons` photons stored, or with `--light-paths N` exactly N photon paths traced.
+        let map = if settings.light_paths > 0 { trace_paths(scene, &s, MapKind::Global, settings.light_paths) } else { trace_map(scene, &s, MapKind::Global, s.global) };
         state.photons_emitted += map.emitted;
         // The photons in a search structure: the hash grid of chapter 5 with cells for the largest
         // radius any point still has, or (`--kd-tree`) chapter 5's kd-tree.
