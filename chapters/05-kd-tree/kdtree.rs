@@ -28,6 +28,7 @@
 
 use crate::chapters::photons::Photon;
 use glam::Vec3;
+use rayon::prelude::*;
 
 /// A left-balanced kd-tree over photons, in heap order: node i (1-based) is `nodes[i − 1]`.
 #[derive(Clone, Debug, Default)]
@@ -293,7 +294,7 @@ fn prefetch<T>(p: *const T) {
 }
 
 /// Anything with a position that a [`HashGrid`] can hold: photons here, chapter 9's light vertices.
-pub trait Located: Copy + Default {
+pub trait Located: Copy + Default + Send + Sync {
     fn location(&self) -> Vec3;
 }
 
@@ -338,19 +339,38 @@ impl<T: Located> HashGrid<T> {
         let buckets = photons.len().max(1);
         let origin = photons.iter().fold(Vec3::splat(f32::INFINITY), |lo, p| lo.min(p.location()));
         let mut g = HashGrid { photons: Vec::new(), starts: vec![0; buckets + 1], origin, inv_cell: 1.0 / cell, radius2: radius * radius };
-        let cells: Vec<u32> = photons.iter().map(|p| g.bucket(g.cell(p.location()))).collect();
+        // A counting sort by bucket, in parallel where it can be: the items' buckets, their
+        // counts and the buckets' starts, then the items copied into place. Each task copies the
+        // items of one run of buckets, into its own part of the array, in item order: the same
+        // layout for any number of threads.
+        let cells: Vec<u32> = photons.par_iter().map(|p| g.bucket(g.cell(p.location()))).collect();
         for &c in &cells {
             g.starts[c as usize + 1] += 1;
         }
         for i in 0..buckets {
             g.starts[i + 1] += g.starts[i];
         }
-        let mut fill = g.starts.clone();
+        let tasks = rayon::current_num_threads().clamp(1, 16);
+        let runs: Vec<usize> = (0..=tasks).map(|k| if k == tasks { buckets } else { g.starts.partition_point(|&s| (s as usize) < k * photons.len() / tasks) }).collect();
         g.photons = vec![T::default(); photons.len()];
-        for (p, &c) in photons.iter().zip(&cells) {
-            g.photons[fill[c as usize] as usize] = *p;
-            fill[c as usize] += 1;
+        let mut parts = Vec::with_capacity(tasks);
+        let mut rest = &mut g.photons[..];
+        for k in 0..tasks {
+            let (part, tail) = rest.split_at_mut((g.starts[runs[k + 1]] - g.starts[runs[k]]) as usize);
+            parts.push((runs[k]..runs[k + 1], part));
+            rest = tail;
         }
+        let starts = &g.starts;
+        parts.into_par_iter().for_each(|(run, part)| {
+            let mut fill: Vec<u32> = starts[run.clone()].iter().map(|&s| s - starts[run.start]).collect();
+            for (p, &c) in photons.iter().zip(&cells) {
+                if run.contains(&(c as usize)) {
+                    let f = &mut fill[c as usize - run.start];
+                    part[*f as usize] = *p;
+                    *f += 1;
+                }
+            }
+        });
         g
     }
 
