@@ -244,17 +244,26 @@ pub fn pdf_w_to_a(pdf_w: f32, dist2: f32, cos: f32) -> f32 {
 // Subpaths
 // ---------------------------------------------------------------------------------------------
 
-/// A non-specular vertex of a light subpath, as the later chapters store it.
+/// A non-specular vertex of a light subpath, as the later chapters store it. Its BSDF is not
+/// stored but made again where a connection needs it ([`PathVertex::bsdf`]): a few multiplications
+/// against 88 of its 192 bytes, which for VCM's half a million stored vertices is 45 MB.
 #[derive(Clone, Copy, Debug)]
-pub struct PathVertex<'a> {
+pub struct PathVertex {
     pub hit: Intersection,
-    /// The BSDF oriented for the direction the subpath arrived from.
-    pub bsdf: Bsdf<'a>,
     /// Throughput of the subpath up to here: f(ȳ)/p(ȳ), the flux the vertex carries.
     pub beta: Vec3,
     /// Segments from the light to this vertex (y_i has i).
     pub length: u32,
     pub mis: SubpathMis,
+}
+
+impl PathVertex {
+    /// The BSDF at the vertex, oriented for the direction the subpath arrived from: the one the
+    /// subpath was traced with.
+    #[must_use]
+    pub fn bsdf<'a>(&self, scene: &'a Scene) -> Option<Bsdf<'a>> {
+        Bsdf::new(&scene.materials[self.hit.material as usize], self.hit.ng, self.hit.ns, self.hit.wo)
+    }
 }
 
 /// The origin of a light subpath: kept for the (1, 1) technique, the light itself seen by the camera.
@@ -267,14 +276,14 @@ pub struct LightOrigin {
 }
 
 /// Traces a light subpath of at most `max_segments` segments, calling `on_vertex` at every
-/// non-specular vertex (the caller stores it, connects it to the camera, …). Random numbers are drawn
+/// non-specular vertex with its BSDF (the caller stores it, connects it to the camera, …). Random numbers are drawn
 /// exactly as chapter 2 draws them. Returns the origin, or `None` if the scene emits nothing.
 pub fn trace_light_subpath<'a>(
     scene: &'a Scene,
     ctx: &MisContext,
     max_segments: u32,
     rng: &mut Rng,
-    mut on_vertex: impl FnMut(&PathVertex<'a>),
+    mut on_vertex: impl FnMut(&PathVertex, &Bsdf<'a>),
 ) -> Option<LightOrigin> {
     if scene.light_distribution.is_empty() {
         return None;
@@ -300,7 +309,7 @@ pub fn trace_light_subpath<'a>(
         let dist2 = (length > 1 || !infinite).then(|| (hit.p - prev).length_squared());
         ctx.arrive(&mut mis, dist2, hit.wo.dot(hit.ng).abs());
         if !bsdf.is_delta() {
-            on_vertex(&PathVertex { hit, bsdf, beta, length, mis });
+            on_vertex(&PathVertex { hit, beta, length, mis }, &bsdf);
         }
         if length == max_segments {
             break;
@@ -378,7 +387,7 @@ impl Bdpt {
         raster: glam::Vec2,
         cam_rng: &mut Rng,
         light_rng: &mut Rng,
-        light_vertices: &mut Vec<PathVertex<'a>>,
+        light_vertices: &mut Vec<PathVertex>,
         splats: &mut Splats,
     ) -> Vec3 {
         self.light_subpath(scene, settings, ctx, light_rng, light_vertices, splats);
@@ -387,7 +396,7 @@ impl Bdpt {
 
     /// The light half of a sample: traces the light subpath into `light_vertices` (its non-specular
     /// vertices) and splats its t = 1 techniques, including (1, 1).
-    pub fn light_subpath<'a>(&self, scene: &'a Scene, settings: &Settings, ctx: &MisContext, light_rng: &mut Rng, light_vertices: &mut Vec<PathVertex<'a>>, splats: &mut Splats) {
+    pub fn light_subpath<'a>(&self, scene: &'a Scene, settings: &Settings, ctx: &MisContext, light_rng: &mut Rng, light_vertices: &mut Vec<PathVertex>, splats: &mut Splats) {
         let (max, only) = (settings.max_length, settings.technique);
         let wants = |s, t| wanted(settings, s, t);
         let weight = |w: f32, weighted: bool| if weighted { w } else { 1.0 };
@@ -398,20 +407,20 @@ impl Bdpt {
         light_vertices.clear();
         let need_light_path = self.light_subpaths && only.is_none_or(|x| x.s >= 2 || (x.s == 1 && x.t == 1));
         if need_light_path {
-            let origin = trace_light_subpath(scene, ctx, light_segments, light_rng, |v| {
+            let origin = trace_light_subpath(scene, ctx, light_segments, light_rng, |v, bsdf| {
                 light_vertices.push(*v);
                 if !self.connections {
                     return;
                 }
                 let Some(weighted) = wants(v.length + 1, 1) else { return };
                 let Some(pr) = camera.project(v.hit.p) else { return };
-                let e = v.bsdf.eval(pr.to_camera, Mode::Importance);
+                let e = bsdf.eval(pr.to_camera, Mode::Importance);
                 if e.f_cos.max_element() <= 0.0 {
                     return;
                 }
                 let d2 = pr.distance * pr.distance;
                 let camera_pdf_a = pdf_w_to_a(pr.image_to_solid_angle, d2, pr.to_camera.dot(v.hit.ng).abs());
-                let w = ctx.weight_camera_connection(&v.mis, camera_pdf_a, v.bsdf.continuation() * e.pdf_rev_w);
+                let w = ctx.weight_camera_connection(&v.mis, camera_pdf_a, bsdf.continuation() * e.pdf_rev_w);
                 let value = v.beta * e.f_cos * (weight(w, weighted) * pr.image_to_solid_angle / (d2 * ctx.light_paths));
                 let o = offset_ray_origin(v.hit.p, v.hit.err, v.hit.ng, pr.to_camera);
                 if scene.segment_clear(o, camera.position, [v.hit.prim, NO_PRIM]) {
@@ -643,12 +652,13 @@ impl Bdpt {
         if ec.f_cos.max_element() <= 0.0 {
             return (Vec3::ZERO, 0.0);
         }
-        let el = y.bsdf.eval(-dir, Mode::Importance);
+        let Some(light_bsdf) = y.bsdf(scene) else { return (Vec3::ZERO, 0.0) };
+        let el = light_bsdf.eval(-dir, Mode::Importance);
         if el.f_cos.max_element() <= 0.0 {
             return (Vec3::ZERO, 0.0);
         }
         let w = if weighted {
-            let ql = y.bsdf.continuation();
+            let ql = light_bsdf.continuation();
             let cam_pdf_a = pdf_w_to_a(q * ec.pdf_w, d2, dir.dot(y.hit.ng).abs());
             let light_pdf_a = pdf_w_to_a(ql * el.pdf_w, d2, dir.dot(hit.ng).abs());
             ctx.weight_connection(&y.mis, mis, cam_pdf_a, q * ec.pdf_rev_w, light_pdf_a, ql * el.pdf_rev_w)

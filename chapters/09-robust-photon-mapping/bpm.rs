@@ -108,27 +108,27 @@ enum Search {
 /// The light subpaths of one block of [`LIGHT_BLOCK`] paths, as they are traced: their
 /// vertices back to back (if kept) and their merge records.
 #[derive(Default)]
-struct Block<'a> {
-    vertices: Vec<PathVertex<'a>>,
+struct Block {
+    vertices: Vec<PathVertex>,
     /// Path k of the block is `vertices[starts[k] .. starts[k + 1]]`.
     starts: Vec<u32>,
     records: Vec<MergeVertex>,
     /// The path being traced.
-    scratch: Vec<PathVertex<'a>>,
+    scratch: Vec<PathVertex>,
 }
 
 /// The light subpaths of one iteration: each path's non-specular vertices (kept only if asked:
 /// VCM connects to them, BPM does not), and a search structure over all of them for the
 /// iteration's radius.
-pub struct LightVertices<'a> {
+pub struct LightVertices {
     /// The paths, block by block (none unless kept).
-    blocks: Vec<Block<'a>>,
+    blocks: Vec<Block>,
     search: Option<Search>,
     /// The squared merging radius r_i².
     pub r2: f32,
 }
 
-impl<'a> LightVertices<'a> {
+impl LightVertices {
     /// Traces `paths` light subpaths in parallel, path `i` with its own random stream, by
     /// `trace(rng, vertices, splats)`, which pushes the path's vertices (and may splat, as VCM's
     /// t = 1 techniques do). Keeps the vertices by path if `keep_paths`; if `search`, builds the
@@ -141,11 +141,15 @@ impl<'a> LightVertices<'a> {
         frame: &mut Frame,
         r2: f32,
         (keep_paths, search, kd_tree): (bool, bool, bool),
-        trace: impl Fn(&mut Rng, &mut Vec<PathVertex<'a>>, &mut Splats) + Sync,
+        trace: impl Fn(&mut Rng, &mut Vec<PathVertex>, &mut Splats) + Sync,
     ) -> Self {
         // Each block of paths stores into its own buffers, in path order: no lock, no allocation
         // per path, and the same store for every thread count.
-        let mut blocks = map_light_paths(settings, iteration, paths, frame, Block::default, |i, rng, splats, block| {
+        // Room for four vertices a path (the point-light variants store about 2), so that a block's
+        // buffers seldom grow, and shrink in place when it is done.
+        let room = |yes: bool| if yes { 4 * LIGHT_BLOCK as usize } else { 0 };
+        let new_block = || Block { vertices: Vec::with_capacity(room(keep_paths)), records: Vec::with_capacity(room(search)), ..Block::default() };
+        let mut blocks = map_light_paths(settings, iteration, paths, frame, new_block, |i, rng, splats, block| {
             block.scratch.clear();
             trace(rng, &mut block.scratch, splats);
             if search {
@@ -194,7 +198,7 @@ impl<'a> LightVertices<'a> {
 
     /// The stored vertices of light path `i`, in order of length (none unless kept).
     #[must_use]
-    pub fn path(&self, i: usize) -> &[PathVertex<'a>] {
+    pub fn path(&self, i: usize) -> &[PathVertex] {
         let (b, k) = (i / LIGHT_BLOCK as usize, i % LIGHT_BLOCK as usize);
         let Some(block) = self.blocks.get(b) else { return &[] };
         match (block.starts.get(k), block.starts.get(k + 1)) {
@@ -321,7 +325,7 @@ impl Algorithm for Bpm {
         let max = settings.max_length;
         let lights = LightVertices::trace(settings, iteration, pixels, frame, r2, (false, true, self.kd_tree), |rng, v, _| {
             if self.light_subpaths {
-                trace_light_subpath(scene, &ctx, max - 1, rng, |y| v.push(*y));
+                trace_light_subpath(scene, &ctx, max - 1, rng, |y, _| v.push(*y));
             }
         });
         for_each_pixel_splatting(settings, iteration, frame, || (), |px, rng, _, _| {
