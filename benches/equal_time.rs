@@ -16,6 +16,7 @@ use std::time::Duration;
 const SCENES: [&str; 2] = ["cornell-small-spheres-point.toml", "cornell-large-glass-point.toml"];
 
 fn main() {
+    cesta::bench::tune_allocator();
     let seconds = env_or("CESTA_EQUAL_SECONDS", 10.0);
     let ref_iterations = env_or("CESTA_REFERENCE_ITERATIONS", 256.0) as u32;
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));

@@ -9,6 +9,7 @@ use cesta::render::{render_with_threads, PhotonOptions, Settings, Stop};
 use std::path::Path;
 
 fn main() {
+    cesta::bench::tune_allocator();
     let scene = cesta::load::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell-box.toml")).unwrap();
     let algo = (cesta::chapters::find("pm").unwrap().new)(&scene, &Settings::default());
     let mut times = Vec::new();

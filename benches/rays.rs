@@ -43,6 +43,7 @@ fn rate<T>(rays: &[T], mut f: impl FnMut(&T) -> bool) -> f64 {
 }
 
 fn main() {
+    cesta::bench::tune_allocator();
     println!("{:40} {:>7} {:>12} {:>12} {:>12} {:>12}", "scene", "prims", "closest M/s", "brute M/s", "shadow M/s", "brute M/s");
     for file in cesta::cli::REFERENCE_SCENES.split(',') {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(file);

@@ -80,6 +80,7 @@ fn median(v: &[f64]) -> f64 {
 }
 
 fn main() {
+    cesta::bench::tune_allocator();
     let filter: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with('-')).collect();
     let seconds: f64 = cesta::bench::env_or("CESTA_BENCH_SECONDS", 4.0);
     let rounds: usize = cesta::bench::env_or("CESTA_BENCH_ROUNDS", 3usize).max(1);

@@ -37,6 +37,7 @@ fn time(scene: &cesta::scene::Scene, algo: &dyn Algorithm, n: u32) -> (f64, f64)
 }
 
 fn main() {
+    cesta::bench::tune_allocator();
     let scene = cesta::load::load_str(&without_spheres(), &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/box.toml")).unwrap();
     let skipping = (cesta::chapters::find("vcm").unwrap().new)(&scene, &Settings::default());
     println!("vcm notes: {:?}", skipping.notes());

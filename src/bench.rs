@@ -98,6 +98,30 @@ unsafe impl GlobalAlloc for CountingAllocator {
     }
 }
 
+/// Tunes glibc's malloc for renders that allocate and free tens of MB every iteration (photons,
+/// light vertices, the hash grid):
+/// - one arena for all threads instead of one per thread: the blocks the light subpaths fill on
+///   the workers and free on the main thread no longer scatter over several heaps, and the peak
+///   resident memory of `vcm` on `cornell-large-mirror-ceiling.toml` over 12 iterations falls from
+///   217 MB to 178 MB (the allocations are few and large, so the shared lock costs nothing seen);
+/// - freed memory kept for the next allocation instead of returned to the kernel: by default
+///   blocks above a threshold come as fresh `mmap`ed pages and the top of the heap is trimmed
+///   when freed, so every iteration took a page fault per 4 KB touched again (5.6 % of `ppm`'s
+///   time under `perf`). Blocks up to 32 MB (glibc's limit) now come from the heap, which is never
+///   trimmed.
+///
+/// Called first thing by the binary and the benchmarks; elsewhere (other C libraries) a no-op.
+pub fn tune_allocator() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: `mallopt` only sets malloc's tuning parameters; it is called before any threads start.
+    unsafe {
+        libc::mallopt(libc::M_ARENA_MAX, 1);
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, i32::MAX);
+        libc::mallopt(libc::M_TOP_PAD, 64 << 20);
+    }
+}
+
 /// Starts a new peak: from now on, the peak is measured from the heap in use now.
 pub fn reset_peak_memory() {
     HEAP_PEAK.store(HEAP_NOW.load(Ordering::Relaxed), Ordering::Relaxed);

@@ -12,6 +12,7 @@ fn main() {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
+    cesta::bench::tune_allocator();
     let cli = cesta::cli::Cli::parse();
     std::process::exit(cesta::cli::run(cli));
 }
