@@ -2,7 +2,7 @@
 //! the two maps, and determinism.
 
 mod common;
-use cesta::chapters::photons::{decode_rgbe, emit_photon, encode_rgbe, trace_map, trace_paths, trace_photon_maps, MapKind, Photon, PhotonSettings};
+use cesta::chapters::photons::{decode_rgbe, emit_photon, encode_direction, encode_rgbe, fast_atan2, trace_map, trace_paths, trace_photon_maps, MapKind, Photon, PhotonSettings};
 use cesta::rng::Rng;
 use common::*;
 use glam::Vec3;
@@ -109,6 +109,43 @@ fn russian_roulette_keeps_the_flux() {
         let got = map.photons.len() as f64;
         assert!((got - n * per).abs() < 5.0 * sd, "a = {a}: {got} photons stored, expected {} ± {sd}", n * per);
     }
+}
+
+/// The photon's angles come from a polynomial atan2: within 10⁻⁶ rad of the library's over every
+/// octant and at the special points, so a direction can change its 256-step bin only if it lies
+/// that close to a bin's edge (2·10⁻⁶ rad, allowing for the rounding of the steps; about 500 of
+/// 10⁶ random directions do).
+#[test]
+fn fast_atan2_matches_the_library() {
+    let mut rng = Rng::new(7, 7);
+    let mut worst = 0.0f32;
+    for _ in 0..1_000_000 {
+        let (y, x) = ((rng.uniform() - 0.5) * 10f32.powf(rng.uniform() * 4.0 - 2.0), (rng.uniform() - 0.5) * 10f32.powf(rng.uniform() * 4.0 - 2.0));
+        worst = worst.max((fast_atan2(y, x) as f64 - (y as f64).atan2(x as f64)).abs() as f32);
+    }
+    assert!(worst < 1e-6, "worst error {worst} rad");
+    for (y, x) in [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0), (1.0, 1.0), (-1.0, -1.0), (3.0, -3.0)] {
+        assert!((fast_atan2(y, x) - y.atan2(x)).abs() < 1e-6, "({y}, {x})");
+    }
+    assert_eq!(fast_atan2(0.0, 0.0), 0.0);
+    let step = |a: f64, range: f64| ((a / range * 256.0) as i32).clamp(0, 255) as u8;
+    let (mut differ, mut near_edge) = (0, 0);
+    for _ in 0..1_000_000 {
+        let d = cesta::sampling::sample_uniform_sphere(rng.uniform2());
+        let theta = (d.z as f64).clamp(-1.0, 1.0).acos();
+        let phi = (d.y as f64).atan2(d.x as f64).rem_euclid(2.0 * std::f64::consts::PI);
+        let exact = [step(theta, std::f64::consts::PI), step(phi, 2.0 * std::f64::consts::PI)];
+        let edge = |a: f64, range: f64| {
+            let f = a / range * 256.0;
+            (f - f.round()).abs() * range / 256.0 < 2e-6
+        };
+        if encode_direction(d) != exact {
+            differ += 1;
+            assert!(edge(theta, std::f64::consts::PI) || edge(phi, 2.0 * std::f64::consts::PI), "{d}: {:?} against {exact:?}", encode_direction(d));
+        }
+        near_edge += usize::from(edge(theta, std::f64::consts::PI) || edge(phi, 2.0 * std::f64::consts::PI));
+    }
+    assert!(differ <= near_edge && near_edge < 1_000, "{differ} differ, {near_edge} near an edge");
 }
 
 /// `trace_paths` emits exactly the paths asked for, whatever they store, with the same photons as
