@@ -316,7 +316,8 @@ pub struct HashGrid<T = Photon> {
     /// `starts[h] .. starts[h + 1]`: the items of hash bucket h.
     starts: Vec<u32>,
     origin: Vec3,
-    inv_cell: f32,
+    /// 1 / the cells' side on each axis.
+    inv_cell: Vec3,
     radius2: f32,
 }
 
@@ -337,8 +338,17 @@ impl<T: Located> HashGrid<T> {
     pub fn with_cells(photons: &[T], radius: f32, cell: f32) -> Self {
         debug_assert!(cell >= 2.0 * radius, "a query must not reach beyond the neighbouring cells");
         let buckets = photons.len().max(1);
-        let origin = photons.iter().fold(Vec3::splat(f32::INFINITY), |lo, p| lo.min(p.location()));
-        let mut g = HashGrid { photons: Vec::new(), starts: vec![0; buckets + 1], origin, inv_cell: 1.0 / cell, radius2: radius * radius };
+        // The cells laid over the items' bounds so that both ends of every axis fall in the middle
+        // of a cell: on each axis a whole number of cells (at least `cell` wide) spans the bounds,
+        // and the grid starts half a cell before them. Items on a wall at either end of the box
+        // (the floor, the ceiling) then lie half a cell from a cell's faces, and a query there
+        // reads one layer of cells across the wall instead of two, the outer one empty.
+        let (lo, hi) = photons.par_iter().map(|p| (p.location(), p.location())).reduce(|| (Vec3::INFINITY, Vec3::NEG_INFINITY), |a, b| (a.0.min(b.0), a.1.max(b.1)));
+        let extent = (hi - lo).max(Vec3::ZERO);
+        let cells = (extent / cell).floor().max(Vec3::ONE);
+        let size = (extent / cells).max(Vec3::splat(cell));
+        let origin = if photons.is_empty() { Vec3::ZERO } else { lo - 0.5 * size };
+        let mut g = HashGrid { photons: Vec::new(), starts: vec![0; buckets + 1], origin, inv_cell: size.recip(), radius2: radius * radius };
         // A counting sort by bucket, in parallel where it can be: the items' buckets, their
         // counts and the buckets' starts, then the items copied into place. Each task copies the
         // items of one run of buckets, into its own part of the array, in item order: the same
