@@ -145,11 +145,7 @@ impl LightVertices {
     ) -> Self {
         // Each block of paths stores into its own buffers, in path order: no lock, no allocation
         // per path, and the same store for every thread count.
-        // Room for four vertices a path (the point-light variants store about 2), so that a block's
-        // buffers seldom grow, and shrink in place when it is done.
-        let room = |yes: bool| if yes { 4 * LIGHT_BLOCK as usize } else { 0 };
-        let new_block = || Block { vertices: Vec::with_capacity(room(keep_paths)), records: Vec::with_capacity(room(search)), ..Block::default() };
-        let mut blocks = map_light_paths(settings, iteration, paths, frame, new_block, |i, rng, splats, block| {
+        let mut blocks = map_light_paths(settings, iteration, paths, frame, Block::default, |i, rng, splats, block| {
             block.scratch.clear();
             trace(rng, &mut block.scratch, splats);
             if search {
