@@ -103,7 +103,8 @@ unsafe impl GlobalAlloc for CountingAllocator {
 /// - one arena for all threads instead of one per thread: the blocks the light subpaths fill on
 ///   the workers and free on the main thread no longer scatter over several heaps, and the peak
 ///   resident memory of `vcm` on `cornell-large-mirror-ceiling.toml` over 12 iterations falls from
-///   217 MB to 178 MB (the allocations are few and large, so the shared lock costs nothing seen);
+///   212 MB to 174 MB; the shared lock costs `vcm` about 3 % (0.97× by the minimum of six
+///   alternated runs against per-thread arenas), the price of staying below SmallVCM's memory;
 /// - freed memory kept for the next allocation instead of returned to the kernel: by default
 ///   blocks above a threshold come as fresh `mmap`ed pages and the top of the heap is trimmed
 ///   when freed, so every iteration took a page fault per 4 KB touched again (5.6 % of `ppm`'s

@@ -379,9 +379,9 @@ impl Bdpt {
     /// One pixel sample: the light subpath (splatting its t = 1 connections), then the camera subpath
     /// with its s = 0, s = 1 and s ≥ 2 techniques. Returns the pixel's estimate.
     #[allow(clippy::too_many_arguments)]
-    pub fn sample<'a>(
+    pub fn sample(
         &self,
-        scene: &'a Scene,
+        scene: &Scene,
         settings: &Settings,
         ctx: &MisContext,
         raster: glam::Vec2,
@@ -396,7 +396,7 @@ impl Bdpt {
 
     /// The light half of a sample: traces the light subpath into `light_vertices` (its non-specular
     /// vertices) and splats its t = 1 techniques, including (1, 1).
-    pub fn light_subpath<'a>(&self, scene: &'a Scene, settings: &Settings, ctx: &MisContext, light_rng: &mut Rng, light_vertices: &mut Vec<PathVertex>, splats: &mut Splats) {
+    pub fn light_subpath(&self, scene: &Scene, settings: &Settings, ctx: &MisContext, light_rng: &mut Rng, light_vertices: &mut Vec<PathVertex>, splats: &mut Splats) {
         let (max, only) = (settings.max_length, settings.technique);
         let wants = |s, t| wanted(settings, s, t);
         let weight = |w: f32, weighted: bool| if weighted { w } else { 1.0 };
