@@ -293,6 +293,35 @@ fn prefetch<T>(p: *const T) {
     let _ = p;
 }
 
+/// The items in bucket order (item `i` in bucket `cells[i]`, bucket b from `starts[b]`), each
+/// bucket's items in item order. One task per run of buckets copies their items into its own part
+/// of the array, so the copies run in parallel and the layout is the same for any thread count.
+fn copy_by_bucket<T: Located>(items: &[T], cells: &[u32], starts: &[u32]) -> Vec<T> {
+    let buckets = starts.len() - 1;
+    let tasks = rayon::current_num_threads().clamp(1, 16);
+    // Task k copies buckets runs[k] .. runs[k + 1], about an equal share of the items.
+    let runs: Vec<usize> = (0..=tasks).map(|k| if k == tasks { buckets } else { starts.partition_point(|&s| (s as usize) < k * items.len() / tasks) }).collect();
+    let mut out = vec![T::default(); items.len()];
+    let mut parts = Vec::with_capacity(tasks);
+    let mut rest = &mut out[..];
+    for k in 0..tasks {
+        let (part, tail) = rest.split_at_mut((starts[runs[k + 1]] - starts[runs[k]]) as usize);
+        parts.push((runs[k]..runs[k + 1], part));
+        rest = tail;
+    }
+    parts.into_par_iter().for_each(|(run, part)| {
+        let mut fill: Vec<u32> = starts[run.clone()].iter().map(|&s| s - starts[run.start]).collect();
+        for (p, &c) in items.iter().zip(cells) {
+            if run.contains(&(c as usize)) {
+                let f = &mut fill[c as usize - run.start];
+                part[*f as usize] = *p;
+                *f += 1;
+            }
+        }
+    });
+    out
+}
+
 /// Anything with a position that a [`HashGrid`] can hold: photons here, chapter 9's light vertices.
 pub trait Located: Copy + Default + Send + Sync {
     fn location(&self) -> Vec3;
@@ -349,10 +378,8 @@ impl<T: Located> HashGrid<T> {
         let size = (extent / cells).max(Vec3::splat(cell));
         let origin = if photons.is_empty() { Vec3::ZERO } else { lo - 0.5 * size };
         let mut g = HashGrid { photons: Vec::new(), starts: vec![0; buckets + 1], origin, inv_cell: size.recip(), radius2: radius * radius };
-        // A counting sort by bucket, in parallel where it can be: the items' buckets, their
-        // counts and the buckets' starts, then the items copied into place. Each task copies the
-        // items of one run of buckets, into its own part of the array, in item order: the same
-        // layout for any number of threads.
+        // A counting sort by bucket: the items' buckets (in parallel), their counts, the buckets'
+        // starts, then the items copied into place (`copy_by_bucket`).
         let cells: Vec<u32> = photons.par_iter().map(|p| g.bucket(g.cell(p.location()))).collect();
         for &c in &cells {
             g.starts[c as usize + 1] += 1;
@@ -360,27 +387,7 @@ impl<T: Located> HashGrid<T> {
         for i in 0..buckets {
             g.starts[i + 1] += g.starts[i];
         }
-        let tasks = rayon::current_num_threads().clamp(1, 16);
-        let runs: Vec<usize> = (0..=tasks).map(|k| if k == tasks { buckets } else { g.starts.partition_point(|&s| (s as usize) < k * photons.len() / tasks) }).collect();
-        g.photons = vec![T::default(); photons.len()];
-        let mut parts = Vec::with_capacity(tasks);
-        let mut rest = &mut g.photons[..];
-        for k in 0..tasks {
-            let (part, tail) = rest.split_at_mut((g.starts[runs[k + 1]] - g.starts[runs[k]]) as usize);
-            parts.push((runs[k]..runs[k + 1], part));
-            rest = tail;
-        }
-        let starts = &g.starts;
-        parts.into_par_iter().for_each(|(run, part)| {
-            let mut fill: Vec<u32> = starts[run.clone()].iter().map(|&s| s - starts[run.start]).collect();
-            for (p, &c) in photons.iter().zip(&cells) {
-                if run.contains(&(c as usize)) {
-                    let f = &mut fill[c as usize - run.start];
-                    part[*f as usize] = *p;
-                    *f += 1;
-                }
-            }
-        });
+        g.photons = copy_by_bucket(photons, &cells, &g.starts);
         g
     }
 
