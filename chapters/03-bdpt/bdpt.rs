@@ -276,8 +276,9 @@ pub struct LightOrigin {
 }
 
 /// Traces a light subpath of at most `max_segments` segments, calling `on_vertex` at every
-/// non-specular vertex with its BSDF (the caller stores it, connects it to the camera, …). Random numbers are drawn
-/// exactly as chapter 2 draws them. Returns the origin, or `None` if the scene emits nothing.
+/// non-specular vertex with its BSDF (the caller stores it, connects it to the camera, …). Random
+/// numbers are drawn exactly as chapter 2 draws them. Returns the origin, or `None` if the scene
+/// emits nothing.
 pub fn trace_light_subpath<'a>(
     scene: &'a Scene,
     ctx: &MisContext,

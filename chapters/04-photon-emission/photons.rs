@@ -255,7 +255,6 @@ pub fn trace_map(scene: &Scene, s: &PhotonSettings, kind: MapKind, target: u64) 
         let round = map.emitted..map.emitted + BATCHES_PER_ROUND * BATCH;
         trace_range(scene, s, kind, round, &mut map);
     }
-    map.scale = if map.emitted > 0 { 1.0 / map.emitted as f32 } else { 0.0 };
     map
 }
 
@@ -267,12 +266,11 @@ pub fn trace_paths(scene: &Scene, s: &PhotonSettings, kind: MapKind, paths: u64)
     if !scene.light_distribution.is_empty() {
         trace_range(scene, s, kind, 0..paths, &mut map);
     }
-    map.scale = if map.emitted > 0 { 1.0 / map.emitted as f32 } else { 0.0 };
     map
 }
 
 /// Traces photons `paths` (each with its own random stream), [`BATCH`] at a time in parallel,
-/// appending what they store to `map` in photon order.
+/// appending what they store to `map` in photon order, and sets its count and scale.
 fn trace_range(scene: &Scene, s: &PhotonSettings, kind: MapKind, paths: std::ops::Range<u64>, map: &mut PhotonMap) {
     let domain = if kind == MapKind::Global { DOMAIN_GLOBAL } else { DOMAIN_CAUSTIC };
     let batches: Vec<Vec<Photon>> = (paths.start..paths.end)
@@ -293,6 +291,7 @@ fn trace_range(scene: &Scene, s: &PhotonSettings, kind: MapKind, paths: std::ops
         map.photons.extend(b);
     }
     map.emitted = paths.end;
+    map.scale = if map.emitted > 0 { 1.0 / map.emitted as f32 } else { 0.0 };
 }
 
 /// Emits one photon: its first ray and its flux Φ_p = L_e cos θ / (P_l p_A p_ω) (per emitted photon;

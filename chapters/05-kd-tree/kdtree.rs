@@ -374,8 +374,8 @@ impl<T: Located> HashGrid<T> {
         // reads one layer of cells across the wall instead of two, the outer one empty.
         let (lo, hi) = photons.par_iter().map(|p| (p.location(), p.location())).reduce(|| (Vec3::INFINITY, Vec3::NEG_INFINITY), |a, b| (a.0.min(b.0), a.1.max(b.1)));
         let extent = (hi - lo).max(Vec3::ZERO);
-        let cells = (extent / cell).floor().max(Vec3::ONE);
-        let size = (extent / cells).max(Vec3::splat(cell));
+        let per_axis = (extent / cell).floor().max(Vec3::ONE);
+        let size = (extent / per_axis).max(Vec3::splat(cell));
         let origin = if photons.is_empty() { Vec3::ZERO } else { lo - 0.5 * size };
         let mut g = HashGrid { photons: Vec::new(), starts: vec![0; buckets + 1], origin, inv_cell: size.recip(), radius2: radius * radius };
         // A counting sort by bucket: the items' buckets (in parallel), their counts, the buckets'
