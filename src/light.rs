@@ -147,7 +147,10 @@ impl Light {
     }
 
     /// Samples light arriving at `x`. `None` if the sample carries nothing.
+    /// Inlined: its sample is copied out of the return slot right after it is stored (see
+    /// [`crate::scene::Scene::intersect`]).
     #[must_use]
+    #[inline(always)]
     pub fn sample_li(&self, x: Vec3, u: Vec2) -> Option<LightSample> {
         match *self {
             Light::Triangle { prim, .. } | Light::Sphere { prim, .. } => {

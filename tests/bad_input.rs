@@ -17,7 +17,7 @@ albedo = [0.5, 0.5, 0.5]
 "#;
 
 fn run_info(name: &str, text: &str) -> (i32, String) {
-    let dir = std::env::temp_dir().join(format!("cesta-bad-input-{}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("cesta-bad-input-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let file: PathBuf = dir.join(name);
     std::fs::write(&file, text).unwrap();

@@ -8,7 +8,7 @@ use std::time::Duration;
 /// render was interrupted.
 #[test]
 fn interrupted_render_keeps_its_work() {
-    let out = std::env::temp_dir().join(format!("cesta-interrupt-{}.pfm", std::process::id()));
+    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("cesta-interrupt-{}.pfm", std::process::id()));
     let _ = std::fs::remove_file(&out);
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/cornell-box.toml");
     let child = Command::new(env!("CARGO_BIN_EXE_cesta"))
@@ -35,7 +35,7 @@ fn interrupted_render_keeps_its_work() {
 fn image_formats_round_trip_and_compare() {
     use cesta::film::{compare, Image};
     use glam::Vec3;
-    let dir = std::env::temp_dir().join(format!("cesta-images-{}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("cesta-images-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let (w, h) = (7u32, 5u32);
     let pixels: Vec<Vec3> = (0..w * h).map(|i| Vec3::new(i as f32 / 40.0, 0.5 + (i % 3) as f32 * 0.1, 2.5 * (i % 2) as f32)).collect();
@@ -73,7 +73,7 @@ fn image_formats_round_trip_and_compare() {
 #[test]
 fn techniques_figure_and_single_technique_render() {
     use cesta::film::Image;
-    let dir = std::env::temp_dir().join(format!("cesta-techniques-{}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("cesta-techniques-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/cornell-box.toml");
     let fig = dir.join("fig.png");

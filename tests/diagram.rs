@@ -62,7 +62,7 @@ fn inked(plot: &cesta::plot::Plot, x0: u32, y0: u32, x1: u32, y1: u32) -> usize 
 /// scenes and the pool.
 #[test]
 fn every_kind_draws_a_labelled_figure_for_every_shipped_scene() {
-    let dir = std::env::temp_dir().join(format!("cesta-diagrams-{}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("cesta-diagrams-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     for name in SHIPPED_SCENES {
         let scene = shipped(name, Some((96, 96)));

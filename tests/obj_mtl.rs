@@ -21,7 +21,7 @@ fn obj() -> String {
 }
 
 fn scene_with(object_extra: &str, materials: &str) -> cesta::scene::Scene {
-    let dir = std::env::temp_dir().join(format!("cesta-obj-{}-{}", std::process::id(), object_extra.len() + materials.len()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("cesta-obj-{}-{}", std::process::id(), object_extra.len() + materials.len()));
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("test.mtl"), MTL).unwrap();
     std::fs::write(dir.join("test.obj"), obj()).unwrap();

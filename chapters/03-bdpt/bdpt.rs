@@ -259,8 +259,9 @@ pub struct PathVertex {
 
 impl PathVertex {
     /// The BSDF at the vertex, oriented for the direction the subpath arrived from: the one the
-    /// subpath was traced with.
+    /// subpath was traced with. Inlined, as [`Bsdf::new`] is.
     #[must_use]
+    #[inline(always)]
     pub fn bsdf<'a>(&self, scene: &'a Scene) -> Option<Bsdf<'a>> {
         Bsdf::new(&scene.materials[self.hit.material as usize], self.hit.ng, self.hit.ns, self.hit.wo)
     }
@@ -329,7 +330,9 @@ pub fn trace_light_subpath<'a>(
 /// One bounce of a subpath at `hit`: samples the BSDF in `mode`, plays Russian roulette with the
 /// survival probability `q` (as in chapters 1–2; it is part of both densities), and updates the MIS
 /// sums and the throughput. Returns the next ray, or `None` where the subpath ends.
+/// Inlined, so the ray is not copied out of a return slot (see [`Scene::intersect`]).
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub fn extend(ctx: &MisContext, bsdf: &Bsdf, hit: &Intersection, q: f32, mode: Mode, rng: &mut Rng, mis: &mut SubpathMis, beta: &mut Vec3) -> Option<Ray> {
     let bs = bsdf.sample(rng.uniform(), rng.uniform2(), mode)?;
     if q < 1.0 && rng.uniform() >= q {
