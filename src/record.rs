@@ -129,13 +129,23 @@ pub fn current_item() -> Option<u64> {
 }
 
 /// Records the event `f` makes, if this thread records and its current item is focused.
-#[inline]
+///
+/// Only the check is inlined. Were the whole call left out of line, the caller would have to keep
+/// what `f` borrows in memory at every call (an intersection stored to the stack and read back
+/// with loads that straddle its stores: a store-forwarding stall at every path vertex).
+#[inline(always)]
 pub fn record(f: impl FnOnce() -> Event) {
     if enabled() {
-        if let Some(item) = ITEM.with(Cell::get) {
-            let e = f();
-            STORE.with(|x| x.borrow_mut().push((item, e)));
-        }
+        record_now(f);
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn record_now(f: impl FnOnce() -> Event) {
+    if let Some(item) = ITEM.with(Cell::get) {
+        let e = f();
+        STORE.with(|x| x.borrow_mut().push((item, e)));
     }
 }
 
