@@ -70,7 +70,10 @@ impl Camera {
     }
 
     /// Projects a world point into the image; `None` behind the camera or outside the film.
+    /// Inlined: the projection is copied out of the return slot right after it is stored (see
+    /// [`crate::scene::Scene::intersect`]).
     #[must_use]
+    #[inline(always)]
     pub fn project(&self, p: Vec3) -> Option<Projection> {
         let v = p - self.position;
         // Depth along the viewing axis first: most rejections need no square root.

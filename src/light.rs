@@ -255,8 +255,10 @@ impl Light {
         }
     }
 
-    /// Samples an emitted ray. `centre`, `radius`: the scene's bounding sphere.
+    /// Samples an emitted ray. `centre`, `radius`: the scene's bounding sphere. Inlined, as
+    /// [`Light::sample_li`] is.
     #[must_use]
+    #[inline(always)]
     pub fn sample_le(&self, u_pos: Vec2, u_dir: Vec2, centre: Vec3, radius: f32) -> Option<Emission> {
         match *self {
             Light::Triangle { prim, .. } | Light::Sphere { prim, .. } => {
