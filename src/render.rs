@@ -163,12 +163,13 @@ where
     F: Fn(UVec2, &mut Rng, &mut Splats, &mut S) -> Vec3 + Sync,
 {
     let width = frame.width;
+    let band = Splats::band_pixels(frame);
     let rows: Vec<Splats> = frame
         .pixels
         .par_chunks_mut(width as usize)
         .enumerate()
         .map(|(y, row)| {
-            let mut splats = Splats::default();
+            let mut splats = Splats::new(band);
             let mut scratch = init();
             for (x, px) in row.iter_mut().enumerate() {
                 let index = y as u64 * width as u64 + x as u64;
@@ -187,25 +188,40 @@ where
                 crate::record::end_item();
             }
             flush_rays();
-            splats
+            splats.finish()
         })
         .collect();
-    for s in rows {
-        for (p, v) in s.items {
-            frame.pixels[p as usize] += v;
-        }
-        frame.rejected += s.rejected;
-    }
+    Splats::merge(frame, &rows);
 }
 
-/// Splats a light path leaves on the film: (pixel index, value).
-#[derive(Default, Debug)]
+/// The image is split into this many bands of pixels for merging splats, one task a band.
+const SPLAT_BANDS: usize = 16;
+
+/// Splats a light path leaves on the film: (pixel index, value). When its task ends, a list is
+/// put in order of band of the image (a stable counting sort, in parallel with the other tasks),
+/// so that [`Splats::merge`] adds the lists band by band in parallel. Each pixel still receives
+/// its splats in the order they were made, list after list: the same sums in the same order
+/// whatever the number of threads. (Added one after another, they took a serial 3–4 % of light
+/// tracing's time while the other threads waited.)
+#[derive(Debug)]
 pub struct Splats {
     items: Vec<(u32, Vec3)>,
+    /// After [`Splats::finish`]: band `b`'s splats are `items[starts[b]..starts[b + 1]]`.
+    starts: [u32; SPLAT_BANDS + 1],
+    band_pixels: u32,
     rejected: u64,
 }
 
 impl Splats {
+    /// Pixels per band, so that the bands cover the frame.
+    fn band_pixels(frame: &Frame) -> u32 {
+        (frame.width * frame.height).div_ceil(SPLAT_BANDS as u32).max(1)
+    }
+
+    fn new(band_pixels: u32) -> Self {
+        Splats { items: Vec::new(), starts: [0; SPLAT_BANDS + 1], band_pixels, rejected: 0 }
+    }
+
     /// Adds `value` to pixel `pixel`; invalid values are counted and dropped.
     #[inline]
     pub fn add(&mut self, pixel: u32, value: Vec3) {
@@ -214,6 +230,43 @@ impl Splats {
         } else {
             self.rejected += 1;
         }
+    }
+
+    /// Puts the splats in order of band, keeping their order within a band.
+    fn finish(mut self) -> Self {
+        let mut counts = [0u32; SPLAT_BANDS];
+        for &(p, _) in &self.items {
+            counts[(p / self.band_pixels) as usize] += 1;
+        }
+        let mut next = [0u32; SPLAT_BANDS];
+        for b in 0..SPLAT_BANDS {
+            self.starts[b + 1] = self.starts[b] + counts[b];
+            next[b] = self.starts[b];
+        }
+        if counts.iter().filter(|&&c| c > 0).count() > 1 {
+            let mut sorted = vec![(0, Vec3::ZERO); self.items.len()];
+            for &(p, v) in &self.items {
+                let b = (p / self.band_pixels) as usize;
+                sorted[next[b] as usize] = (p, v);
+                next[b] += 1;
+            }
+            self.items = sorted;
+        }
+        self
+    }
+
+    /// Adds every (finished) list's splats to the frame, list by list in the order given.
+    fn merge(frame: &mut Frame, lists: &[Splats]) {
+        let band_pixels = Self::band_pixels(frame);
+        frame.pixels.par_chunks_mut(band_pixels as usize).enumerate().for_each(|(b, pixels)| {
+            let first = b as u32 * band_pixels;
+            for list in lists {
+                for &(p, v) in &list.items[list.starts[b] as usize..list.starts[b + 1] as usize] {
+                    pixels[(p - first) as usize] += v;
+                }
+            }
+        });
+        frame.rejected += lists.iter().map(|l| l.rejected).sum::<u64>();
     }
 }
 
@@ -242,14 +295,15 @@ where
     F: Fn(u64, &mut Rng, &mut Splats, &mut R) + Sync,
 {
     let blocks = count.div_ceil(LIGHT_BLOCK);
+    let band = Splats::band_pixels(frame);
     let mut out = Vec::with_capacity(blocks as usize);
     let mut first = 0;
     while first < blocks {
         let last = (first + BLOCKS_PER_BATCH).min(blocks);
-        let results: Vec<(Splats, R)> = (first..last)
+        let (splats, results): (Vec<Splats>, Vec<R>) = (first..last)
             .into_par_iter()
             .map(|b| {
-                let mut splats = Splats::default();
+                let mut splats = Splats::new(band);
                 let mut r = init();
                 for i in b * LIGHT_BLOCK..((b + 1) * LIGHT_BLOCK).min(count) {
                     let mut rng = Rng::for_item(settings.seed, iteration as u64, DOMAIN_LIGHT, i);
@@ -262,16 +316,11 @@ where
                     crate::record::end_item();
                 }
                 flush_rays();
-                (splats, r)
+                (splats.finish(), r)
             })
-            .collect();
-        for (s, r) in results {
-            for (p, v) in s.items {
-                frame.pixels[p as usize] += v;
-            }
-            frame.rejected += s.rejected;
-            out.push(r);
-        }
+            .unzip();
+        Splats::merge(frame, &splats);
+        out.extend(results);
         first = last;
     }
     out
@@ -409,5 +458,46 @@ pub fn render_observed_with_threads(
     match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
         Ok(pool) => pool.install(|| render_observed(scene, algorithm, settings, stop, progress, interrupt, observe)),
         Err(_) => render_observed(scene, algorithm, settings, stop, progress, interrupt, observe),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Merging by band gives every pixel the same sum, added in the same order, as adding the
+    /// lists' splats one after another as they were made — on a frame whose pixels do not split
+    /// evenly into bands.
+    #[test]
+    fn banded_merge_adds_in_the_order_made() {
+        let mut frame = Frame::new(7, 5);
+        let band = Splats::band_pixels(&frame);
+        let mut rng = Rng::for_item(1, 2, 3, 4);
+        let mut serial = vec![Vec3::ZERO; 35];
+        let lists: Vec<Splats> = (0..5)
+            .map(|_| {
+                let mut s = Splats::new(band);
+                for _ in 0..200 {
+                    let p = (rng.uniform() * 35.0) as u32 % 35;
+                    // Values of very different sizes, so that the order of the additions shows.
+                    let v = Vec3::splat(rng.uniform() * 10f32.powi((rng.uniform() * 12.0) as i32 - 6));
+                    s.add(p, v);
+                    serial[p as usize] += v;
+                }
+                s.add(3, Vec3::NAN);
+                let s = s.finish();
+                for b in 0..SPLAT_BANDS {
+                    for &(p, _) in &s.items[s.starts[b] as usize..s.starts[b + 1] as usize] {
+                        assert_eq!(p / band, b as u32, "splat filed under the wrong band");
+                    }
+                }
+                s
+            })
+            .collect();
+        Splats::merge(&mut frame, &lists);
+        assert_eq!(frame.rejected, 5);
+        for (a, b) in frame.pixels.iter().zip(&serial) {
+            assert_eq!(a.to_array().map(f32::to_bits), b.to_array().map(f32::to_bits));
+        }
     }
 }
