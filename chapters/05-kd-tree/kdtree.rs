@@ -472,9 +472,12 @@ impl<T: Located> HashGrid<T> {
         for (range, &b) in ranges.iter_mut().zip(&buckets[..n]) {
             *range = (self.starts[b as usize] as usize, self.starts[b as usize + 1] as usize);
             let items = &self.photons[range.0..range.1];
-            prefetch(items.as_ptr());
-            if std::mem::size_of_val(items) > 64 {
-                prefetch(items.as_ptr().cast::<u8>().wrapping_add(64));
+            let bytes = std::mem::size_of_val(items);
+            let base = items.as_ptr().cast::<u8>();
+            let mut off = 0;
+            while off < bytes {
+                prefetch(base.wrapping_add(off));
+                off += 64;
             }
         }
         for &(start, end) in &ranges[..n] {
