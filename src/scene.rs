@@ -11,7 +11,7 @@ use crate::geometry::{
 use crate::light::{Light, Target};
 use crate::math::offset_ray_origin;
 use crate::sampling::Distribution1D;
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 use std::cell::Cell;
 
 /// No light.
@@ -456,17 +456,25 @@ impl Scene {
     }
 
     /// The closest hit's distance, primitive and (for a triangle) barycentrics.
+    ///
+    /// The barycentrics travel as one `Vec3A`, moved whole in a 16-byte register: as three floats
+    /// they were stored one at a time and copied out two at a time, and such a load cannot be
+    /// forwarded from the stores (a stall on every ray).
     #[inline(never)]
-    fn closest_hit(&self, ray: &Ray) -> Option<(f32, u32, [f32; 3])> {
+    fn closest_hit(&self, ray: &Ray) -> Option<(f32, u32, Vec3A)> {
         count_ray();
+        if self.bvh.brute_force {
+            let (t, i, bary) = self.direct_closest(ray)?;
+            return Some((t, i as u32, bary));
+        }
         // The shear is made when the first triangle is tested (many rays reach only spheres' boxes).
         let mut sh = None;
-        let mut bary = [0.0f32; 3];
-        let (t, i) = if self.bvh.brute_force {
-            self.direct_closest(ray, &mut bary)
-        } else {
-            self.bvh.closest(ray, |i, t_max| self.hit_primitive(ray, &mut sh, i, t_max, &mut bary))
-        }?;
+        let mut bary = Vec3A::ZERO;
+        let (t, i) = self.bvh.closest(ray, |i, t_max| {
+            let (t, b) = self.hit_primitive(ray, &mut sh, i, t_max)?;
+            bary = Vec3A::from_array(b);
+            Some(t)
+        })?;
         // `bary` holds the last triangle accepted, which is the closest (t only decreases).
         Some((t, i as u32, bary))
     }
@@ -477,8 +485,10 @@ impl Scene {
     /// (see `intersect_packet`), so the triangle found is tested again in full. It almost always
     /// passes; if not, every primitive is tested one by one.
     #[inline(always)]
-    fn direct_closest(&self, ray: &Ray, bary: &mut [f32; 3]) -> Option<(f32, usize)> {
-        let mut best = None;
+    fn direct_closest(&self, ray: &Ray) -> Option<(f32, usize, Vec3A)> {
+        // The best hit so far in scalars, which stay in registers (an `Option` of it was kept in
+        // memory, for the same stall).
+        let (mut best, mut b0, mut b1, mut b2) = (usize::MAX, 0.0, 0.0, 0.0);
         let mut t_max = ray.t_max;
         let mut sh = None;
         if !self.direct.packets.is_empty() {
@@ -492,55 +502,55 @@ impl Scene {
             }
             if prim != NO_PRIM {
                 let i = prim as usize;
-                match self.hit_primitive(ray, &mut sh, i, ray.t_max, bary) {
-                    Some(t) if t == t_max => best = Some((t, i)),
-                    _ => return self.direct_closest_exact(ray, bary),
+                match self.hit_primitive(ray, &mut sh, i, ray.t_max) {
+                    Some((t, b)) if t == t_max => (best, b0, b1, b2) = (i, b[0], b[1], b[2]),
+                    _ => return self.direct_closest_exact(ray),
                 }
             }
         }
         for &i in &self.direct.spheres {
-            if let Some(t) = self.hit_primitive(ray, &mut sh, i as usize, t_max, bary) {
+            if let Some((t, _)) = self.hit_primitive(ray, &mut sh, i as usize, t_max) {
                 t_max = t;
-                best = Some((t, i as usize));
+                best = i as usize;
             }
         }
-        best
+        (best != usize::MAX).then_some((t_max, best, Vec3A::new(b0, b1, b2)))
     }
 
     /// Every primitive tested one by one, each in full.
     #[cold]
-    fn direct_closest_exact(&self, ray: &Ray, bary: &mut [f32; 3]) -> Option<(f32, usize)> {
+    fn direct_closest_exact(&self, ray: &Ray) -> Option<(f32, usize, Vec3A)> {
         let mut sh = None;
         let mut best = None;
         let mut t_max = ray.t_max;
         for i in 0..self.prims.len() {
-            if let Some(t) = self.hit_primitive(ray, &mut sh, i, t_max, bary) {
+            if let Some((t, bary)) = self.hit_primitive(ray, &mut sh, i, t_max) {
                 t_max = t;
-                best = Some((t, i));
+                best = Some((t, i, Vec3A::from_array(bary)));
             }
         }
         best
     }
 
-    /// The distance at which `ray` hits primitive `i` before `t_max`, if it does (and for a
-    /// triangle its barycentrics into `bary`).
+    /// The distance at which `ray` hits primitive `i` before `t_max`, if it does, with the
+    /// barycentrics of the hit for a triangle (zeros for a sphere).
     #[inline(always)]
-    fn hit_primitive(&self, ray: &Ray, sh: &mut Option<RayShear>, i: usize, t_max: f32, bary: &mut [f32; 3]) -> Option<f32> {
+    fn hit_primitive(&self, ray: &Ray, sh: &mut Option<RayShear>, i: usize, t_max: f32) -> Option<(f32, [f32; 3])> {
         match self.prims[i].shape {
             Shape::Triangle { p } => {
                 if ray.skips(i as u32) {
                     return None;
                 }
                 let h = intersect_triangle(ray, sh.get_or_insert_with(|| RayShear::new(ray.d)), &p, t_max)?;
-                *bary = h.b;
-                Some(h.t)
+                Some((h.t, h.b))
             }
-            Shape::Sphere { centre, radius, .. } => intersect_sphere(ray, centre, radius, t_max, ray.skips(i as u32)),
+            Shape::Sphere { centre, radius, .. } => intersect_sphere(ray, centre, radius, t_max, ray.skips(i as u32)).map(|t| (t, [0.0; 3])),
         }
     }
 
     #[inline(always)]
-    fn interaction(&self, ray: &Ray, t: f32, prim: u32, bary: [f32; 3]) -> Intersection {
+    fn interaction(&self, ray: &Ray, t: f32, prim: u32, bary: Vec3A) -> Intersection {
+        let bary = bary.to_array();
         let pr = &self.prims[prim as usize];
         let (p, err, ng, ns) = match pr.shape {
             Shape::Triangle { p: v } => {
@@ -578,20 +588,19 @@ impl Scene {
     pub fn occluded(&self, ray: &Ray) -> bool {
         count_ray();
         let mut sh = None;
-        let mut bary = [0.0f32; 3];
         if self.bvh.brute_force {
             // Between two points inside the hull no hull face can be in the way.
             let d = &self.direct;
             let inside = ray.t_max.is_finite() && !d.hull.is_empty() && d.hull.contain_both(ray.o, ray.o + ray.d * ray.t_max, d.hull_eps);
             let packets = if inside { &d.inner_packets } else { &d.packets };
-            return d.spheres.iter().any(|&i| self.hit_primitive(ray, &mut sh, i as usize, ray.t_max, &mut bary).is_some())
+            return d.spheres.iter().any(|&i| self.hit_primitive(ray, &mut sh, i as usize, ray.t_max).is_some())
                 || packets.iter().any(|pk| {
                     let h = intersect_packet(ray, sh.get_or_insert_with(|| RayShear::new(ray.d)), pk, ray.t_max);
                     // Each candidate tested in full (see `direct_closest`); the first usually passes.
-                    (0..LANES).filter(|i| h.hits >> i & 1 != 0).any(|i| self.hit_primitive(ray, &mut sh, pk.prim[i] as usize, ray.t_max, &mut bary).is_some())
+                    (0..LANES).filter(|i| h.hits >> i & 1 != 0).any(|i| self.hit_primitive(ray, &mut sh, pk.prim[i] as usize, ray.t_max).is_some())
                 });
         }
-        self.bvh.any(ray, |i, t_max| self.hit_primitive(ray, &mut sh, i, t_max, &mut bary).is_some())
+        self.bvh.any(ray, |i, t_max| self.hit_primitive(ray, &mut sh, i, t_max).is_some())
     }
 
     /// Whether the light sample's `target` (reached from `from` along `wi`) is visible: a shadow ray.
