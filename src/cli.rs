@@ -4,7 +4,7 @@ use crate::chapters;
 use crate::film::{compare, Image};
 use crate::load::load;
 use crate::figure::Canvas;
-use crate::render::{render_with_threads, Settings, Stop, Technique};
+use crate::render::{render_with_threads, Settings, Stop, Technique, MAX_PATH_LENGTH};
 use crate::scene::Scene;
 use glam::Vec3;
 use crate::sampling::Heuristic;
@@ -476,8 +476,8 @@ fn render_cmd(args: RenderArgs) -> i32 {
         Err(code) => return code,
     };
     let max_length = args.max_length.or(scene.max_length).unwrap_or(10);
-    if max_length == 0 {
-        eprintln!("error: --max-length must be at least 1");
+    if !(1..=MAX_PATH_LENGTH).contains(&max_length) {
+        eprintln!("error: --max-length {max_length}: give between 1 and {MAX_PATH_LENGTH} segments");
         return EXIT_BAD_INPUT;
     }
     if let Some(t) = args.time {
@@ -1029,11 +1029,10 @@ fn diagram_cmd(args: &DiagramArgs) -> i32 {
         heuristic: args.mis,
         ..Settings::default()
     };
-    settings.max_length = args
-        .max_length
-        .or(scene.max_length)
-        .unwrap_or(settings.max_length)
-        .max(1);
+    settings.max_length = args.max_length.or(scene.max_length).unwrap_or(settings.max_length);
+    if !(1..=MAX_PATH_LENGTH).contains(&settings.max_length) {
+        return bad(format!("--max-length {}: give between 1 and {MAX_PATH_LENGTH} segments", settings.max_length));
+    }
     settings.photons.k = args.k.max(1);
     if let Some(r) = args.merge_radius {
         if !(r > 0.0 && r <= 1.0) {

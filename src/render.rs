@@ -18,10 +18,15 @@ use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
+/// The longest paths (in segments) the engine renders: stages may store a path's length in 14
+/// bits (chapter 9's packed light vertices), and no scene needs more.
+pub const MAX_PATH_LENGTH: u32 = (1 << 14) - 1;
+
 /// Settings every algorithm reads. Documented defaults in [`Settings::default`].
 #[derive(Clone, Debug)]
 pub struct Settings {
-    /// Maximum number of path segments (edges), counting the one from the camera. Default 10.
+    /// Maximum number of path segments (edges), counting the one from the camera. Default 10; at
+    /// most [`MAX_PATH_LENGTH`].
     pub max_length: u32,
     /// MIS heuristic where an algorithm combines techniques. Default: power.
     pub heuristic: Heuristic,

@@ -128,6 +128,8 @@ fn missing_scene_file_and_bad_flags() {
         (vec!["--algo", "pt", "--technique", "1,2"], "use --algo bdpt"),
         (vec!["--algo", "pm-direct", "--cone", "0.5"], "--cone at least 1"),
         (vec!["--algo", "pm-direct", "--k", "0"], "--k must be at least 1"),
+        (vec!["--max-length", "0"], "between 1 and 16383"),
+        (vec!["--algo", "vcm", "--max-length", "16384"], "between 1 and 16383"),
     ] {
         let out = Command::new(env!("CARGO_BIN_EXE_cesta")).arg("render").arg(scene).args(&args).arg("-q").output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
@@ -142,4 +144,10 @@ fn compare_reports_size_mismatch_and_missing_files() {
     let out = Command::new(env!("CARGO_BIN_EXE_cesta")).args(["compare", "nope-a.pfm", "nope-b.pfm"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("nope-a.pfm"));
+}
+
+#[test]
+fn path_length_out_of_range() {
+    let text = format!("{GOOD_HEAD}\n[render]\nmax_length = 20000\n");
+    expect_error("long-paths.toml", &text, line_of(&text, "max_length"), &["render.max_length", "20000", "16383"]);
 }

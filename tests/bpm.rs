@@ -56,3 +56,34 @@ fn bpm_error_falls_with_iterations() {
     assert!(errors[0] > errors[1] && errors[1] > errors[2], "{errors:?}");
     assert!(errors[2] < 0.4 * errors[0], "{errors:?}");
 }
+
+/// The packed light-vertex record keeps directions to 10⁻⁴ rad, throughputs to 2⁻¹³ of their
+/// largest channel, and lengths exactly — on the axes and octant seams the octahedral map folds,
+/// on random directions, and on throughputs from 2⁻⁹⁰ to 2⁹⁰.
+#[test]
+fn packed_records_round_trip() {
+    use cesta::chapters::bpm::{pack_direction, pack_throughput, unpack_direction, unpack_throughput, MAX_MERGE_LENGTH};
+    use glam::Vec3;
+    let mut rng = cesta::rng::Rng::for_item(5, 0, 0, 0);
+    let mut dirs = vec![Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z, Vec3::new(1.0, 1.0, 0.0).normalize(), Vec3::new(-1.0, 0.0, -1.0).normalize(), Vec3::new(0.0, -1.0, -1e-7).normalize()];
+    for _ in 0..100_000 {
+        dirs.push(cesta::sampling::sample_uniform_sphere(rng.uniform2()));
+    }
+    // The angle as 2 asin(|a − b| / 2): acos of a dot product near 1 is itself off by 3·10⁻⁴ in f32.
+    let worst = dirs.iter().map(|&v| 2.0 * ((unpack_direction(pack_direction(v)) - v).length() / 2.0).asin()).fold(0.0f32, f32::max);
+    assert!(worst < 1e-4, "direction error {worst} rad");
+
+    for k in -90..=90 {
+        let scale = (k as f32).exp2();
+        let beta = Vec3::new(rng.uniform(), rng.uniform() * 0.1, 1.0) * scale * (1.0 + rng.uniform());
+        let length = (k + 90) as u32 * 90 % (MAX_MERGE_LENGTH + 1);
+        let bits = pack_throughput(beta, length);
+        assert_eq!(bits >> 50, u64::from(length));
+        let back = unpack_throughput(bits);
+        let err = (back - beta).abs().max_element() / beta.max_element();
+        assert!(err <= (-13.0f32).exp2(), "2^{k}: {beta} came back as {back}");
+    }
+    assert_eq!(unpack_throughput(pack_throughput(Vec3::ZERO, 3)), Vec3::ZERO);
+    assert_eq!(pack_throughput(Vec3::ZERO, 3) >> 50, 3);
+    assert_eq!(pack_throughput(Vec3::ONE, MAX_MERGE_LENGTH) >> 50, u64::from(MAX_MERGE_LENGTH));
+}

@@ -45,7 +45,7 @@ use crate::chapters::photons::Photon;
 use crate::chapters::ppm::{radius2_schedule, ALPHA};
 use crate::film::Frame;
 use crate::geometry::Ray;
-use crate::render::{for_each_pixel_splatting, map_light_paths, Algorithm, AlgorithmEntry, Settings, Splats, LIGHT_BLOCK};
+use crate::render::{for_each_pixel_splatting, map_light_paths, Algorithm, AlgorithmEntry, Settings, Splats, LIGHT_BLOCK, MAX_PATH_LENGTH};
 use crate::rng::Rng;
 use crate::scene::{Intersection, Scene};
 use crate::record::{self, Join};
@@ -71,23 +71,53 @@ pub fn merge_radius2(scene: &Scene, settings: &Settings, iteration: u32) -> f32 
 // The light vertices of an iteration
 // ---------------------------------------------------------------------------------------------
 
-/// What a merge reads of a light vertex, 48 bytes: the hash grid stores these themselves, in
-/// cell order, so a query reads its candidates from consecutive memory rather than each from the
-/// path store.
+/// What a merge reads of a light vertex, packed into 32 bytes, two to a cache line: the hash grid
+/// stores these themselves, in cell order, so a query reads its candidates from consecutive memory
+/// rather than each from the path store. A query reads some 40 candidates' positions to accept two
+/// or three of them, so the size of a record sets the speed of merging: unpacked, at 48 bytes,
+/// BPM took about 15 % longer. The position and the MIS sums are kept exactly; the direction and
+/// the throughput are packed to well below the noise of any estimate ([`pack_direction`],
+/// [`pack_throughput`]).
 #[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(32))]
 pub struct MergeVertex {
     pub position: Vec3,
-    /// Direction toward the previous vertex of the light subpath.
-    pub wo: Vec3,
-    pub beta: Vec3,
     pub d_vcm: f32,
     pub d_vm: f32,
-    pub length: u32,
+    /// Direction toward the previous vertex of the light subpath, octahedral.
+    wo: [u16; 2],
+    /// The throughput and the subpath's length ([`pack_throughput`]).
+    beta_length: u64,
 }
+
+const _: () = assert!(std::mem::size_of::<MergeVertex>() == 32);
+
+/// The longest light subpath (in segments) a [`MergeVertex`] records, in 14 bits: the engine's
+/// longest path, so every length is kept exactly.
+pub const MAX_MERGE_LENGTH: u32 = MAX_PATH_LENGTH;
+const _: () = assert!(MAX_MERGE_LENGTH < 1 << 14);
 
 impl MergeVertex {
     fn of(v: &PathVertex) -> Self {
-        MergeVertex { position: v.hit.p, wo: v.hit.wo, beta: v.beta, d_vcm: v.mis.d_vcm, d_vm: v.mis.d_vm, length: v.length }
+        MergeVertex { position: v.hit.p, d_vcm: v.mis.d_vcm, d_vm: v.mis.d_vm, wo: pack_direction(v.hit.wo), beta_length: pack_throughput(v.beta, v.length) }
+    }
+
+    /// Direction toward the previous vertex of the light subpath (unit length).
+    #[must_use]
+    pub fn wo(&self) -> Vec3 {
+        unpack_direction(self.wo)
+    }
+
+    /// Throughput of the light subpath up to here.
+    #[must_use]
+    pub fn beta(&self) -> Vec3 {
+        unpack_throughput(self.beta_length)
+    }
+
+    /// Segments from the light to this vertex.
+    #[must_use]
+    pub fn length(&self) -> u32 {
+        (self.beta_length >> 50) as u32
     }
 }
 
@@ -96,6 +126,63 @@ impl Located for MergeVertex {
     fn location(&self) -> Vec3 {
         self.position
     }
+}
+
+/// A unit vector in 2 × 16 bits: the octahedral map (Cigolle et al. 2014, "A Survey of Efficient
+/// Representations for Independent Unit Vectors", JCGT 3(2), §3.1) — project onto the octahedron
+/// |x| + |y| + |z| = 1, fold the lower half over the upper, and quantise the square. The angular
+/// error is below 10⁻⁴ rad (`packed_records_round_trip`).
+#[must_use]
+pub fn pack_direction(v: Vec3) -> [u16; 2] {
+    let sign = |a: f32| if a >= 0.0 { 1.0 } else { -1.0 };
+    let p = Vec2::new(v.x, v.y) / (v.x.abs() + v.y.abs() + v.z.abs());
+    let p = if v.z < 0.0 { Vec2::new((1.0 - p.y.abs()) * sign(p.x), (1.0 - p.x.abs()) * sign(p.y)) } else { p };
+    let q = |a: f32| ((a * 0.5 + 0.5) * 65535.0).round().clamp(0.0, 65535.0) as u16;
+    [q(p.x), q(p.y)]
+}
+
+/// The inverse of [`pack_direction`].
+#[must_use]
+pub fn unpack_direction(e: [u16; 2]) -> Vec3 {
+    let sign = |a: f32| if a >= 0.0 { 1.0 } else { -1.0 };
+    let (x, y) = (f32::from(e[0]) / 65535.0 * 2.0 - 1.0, f32::from(e[1]) / 65535.0 * 2.0 - 1.0);
+    let z = 1.0 - x.abs() - y.abs();
+    let v = if z < 0.0 { Vec3::new((1.0 - y.abs()) * sign(x), (1.0 - x.abs()) * sign(y), z) } else { Vec3::new(x, y, z) };
+    v.normalize()
+}
+
+/// A throughput (three non-negative channels) and a length in 64 bits: three 14-bit mantissas
+/// sharing an 8-bit exponent (as Ward's RGBE shares one among 8-bit mantissas), then the length
+/// in 14 bits (at most [`MAX_MERGE_LENGTH`]). The largest channel keeps a relative precision of
+/// 2⁻¹⁴, the others the same absolute precision; throughputs below 2⁻¹⁰⁰ are stored as zero.
+#[must_use]
+pub fn pack_throughput(beta: Vec3, length: u32) -> u64 {
+    const BITS: u32 = 14;
+    let length = u64::from(length.min(MAX_MERGE_LENGTH)) << 50;
+    let m = beta.max_element();
+    debug_assert!(!m.is_nan(), "a light vertex's throughput is NaN");
+    if !(m >= (-100.0f32).exp2()) {
+        return length;
+    }
+    // m in [2^(e−1), 2^e): the mantissas are the channels in units of 2^(e − 14).
+    let e = (((m.to_bits() >> 23) & 0xff) as i32 - 126).min(128);
+    let scale = f32::from_bits(((BITS as i32 - e + 127) as u32) << 23);
+    let q = |c: f32| u64::from(((c.max(0.0) * scale).round() as u32).min((1 << BITS) - 1));
+    q(beta.x) | q(beta.y) << BITS | q(beta.z) << (2 * BITS) | ((e + 127) as u64) << (3 * BITS) | length
+}
+
+/// The throughput of [`pack_throughput`]'s 64 bits.
+#[must_use]
+pub fn unpack_throughput(bits: u64) -> Vec3 {
+    const BITS: u32 = 14;
+    let e = ((bits >> (3 * BITS)) & 0xff) as u32;
+    if e == 0 {
+        return Vec3::ZERO;
+    }
+    // 2^(e − 127 − 14), e ≥ 27 for the smallest throughput kept.
+    let scale = f32::from_bits((e - BITS) << 23);
+    let m = |k: u32| ((bits >> (k * BITS)) & ((1 << BITS) - 1)) as f32;
+    Vec3::new(m(0), m(1), m(2)) * scale
 }
 
 /// A search structure over the light vertices: the hash grid holds [`MergeVertex`] records in
@@ -216,12 +303,12 @@ impl LightVertices {
         let mut sum = Vec3::ZERO;
         let norm = PI * self.r2 * ctx.light_paths;
         let mut visit = |y: &MergeVertex| {
-            if y.length + j > max {
+            if y.length() + j > max {
                 return;
             }
             // The light vertex's incoming direction, evaluated at the camera vertex: the photon's
             // reflected flux f_r Φ / |cos| (the cosine is in the photon's density, not its flux).
-            let wi = y.wo;
+            let wi = y.wo();
             let cos = wi.dot(ns).abs();
             if cos <= 0.0 {
                 return;
@@ -235,8 +322,9 @@ impl LightVertices {
             let w_light = y.d_vcm * ctx.vc_weight + y.d_vm * h.mis(q * e.pdf_w);
             let w_camera = mis.d_vcm * ctx.vc_weight + mis.d_vm * h.mis(q * e.pdf_rev_w);
             let w = 1.0 / (w_light + 1.0 + w_camera);
-            sum += y.beta * e.f_cos * (w / cos);
-            record::camera_join(Join::Merge, y.length + 1, j + 1, y.position, hit.p, None, w, beta * y.beta * e.f_cos * (w / (cos * norm)));
+            let y_beta = y.beta();
+            sum += y_beta * e.f_cos * (w / cos);
+            record::camera_join(Join::Merge, y.length() + 1, j + 1, y.position, hit.p, None, w, beta * y_beta * e.f_cos * (w / (cos * norm)));
         };
         match search {
             Search::Tree(t, records) => t.within(hit.p, self.r2, |p, _| visit(&records[u32::from_le_bytes(p.flux) as usize])),
