@@ -394,12 +394,13 @@ impl Bdpt {
         light_vertices: &mut Vec<PathVertex>,
         splats: &mut Splats,
     ) -> Vec3 {
+        light_vertices.clear();
         self.light_subpath(scene, settings, ctx, light_rng, light_vertices, splats);
         self.camera_subpath(scene, settings, ctx, raster, cam_rng, light_vertices, &mut |_, _, _, _, _, _| Vec3::ZERO)
     }
 
-    /// The light half of a sample: traces the light subpath into `light_vertices` (its non-specular
-    /// vertices) and splats its t = 1 techniques, including (1, 1).
+    /// The light half of a sample: traces the light subpath onto the end of `light_vertices` (its
+    /// non-specular vertices) and splats its t = 1 techniques, including (1, 1).
     pub fn light_subpath(&self, scene: &Scene, settings: &Settings, ctx: &MisContext, light_rng: &mut Rng, light_vertices: &mut Vec<PathVertex>, splats: &mut Splats) {
         let (max, only) = (settings.max_length, settings.technique);
         let wants = |s, t| wanted(settings, s, t);
@@ -408,7 +409,6 @@ impl Bdpt {
         let light_segments = only.map_or(max - 1, |x| x.s.saturating_sub(1).min(max - 1));
         let camera = &scene.camera;
         // --- The light subpath, and t = 1: its vertices seen by the pinhole (chapter 2). ---
-        light_vertices.clear();
         let need_light_path = self.light_subpaths && only.is_none_or(|x| x.s >= 2 || (x.s == 1 && x.t == 1));
         if need_light_path {
             let origin = trace_light_subpath(scene, ctx, light_segments, light_rng, |v, bsdf| {

@@ -200,8 +200,6 @@ struct Block {
     /// Path k of the block is `vertices[starts[k] .. starts[k + 1]]`.
     starts: Vec<u32>,
     records: Vec<MergeVertex>,
-    /// The path being traced.
-    scratch: Vec<PathVertex>,
 }
 
 /// The light subpaths of one iteration: each path's non-specular vertices (kept only if asked:
@@ -233,20 +231,22 @@ impl LightVertices {
         // Each block of paths stores into its own buffers, in path order: no lock, no allocation
         // per path, and the same store for every thread count.
         let mut blocks = map_light_paths(settings, iteration, paths, frame, Block::default, |i, rng, splats, block| {
-            block.scratch.clear();
-            trace(rng, &mut block.scratch, splats);
+            // The path is traced onto the end of the block's vertices, and dropped from there
+            // again unless the paths are kept.
+            let start = block.vertices.len();
+            trace(rng, &mut block.vertices, splats);
             if search {
-                block.records.extend(block.scratch.iter().map(MergeVertex::of));
+                block.records.extend(block.vertices[start..].iter().map(MergeVertex::of));
             }
             if keep_paths {
-                block.starts.push(block.vertices.len() as u32);
-                block.vertices.extend_from_slice(&block.scratch);
+                block.starts.push(start as u32);
+            } else {
+                block.vertices.truncate(start);
             }
             if (i + 1) % LIGHT_BLOCK == 0 || i + 1 == paths {
                 // The block's last path: give back what its buffers' doubling left spare.
                 block.vertices.shrink_to_fit();
                 block.records.shrink_to_fit();
-                block.scratch = Vec::new();
             }
         });
         let search = search.then(|| {
