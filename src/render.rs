@@ -218,9 +218,14 @@ pub struct Splats {
 }
 
 impl Splats {
-    /// Pixels per band, so that the bands cover the frame.
+    /// Pixels per band, so that the bands cover the frame: a power of two, so that a pixel's band
+    /// is a shift away.
     fn band_pixels(frame: &Frame) -> u32 {
-        (frame.width * frame.height).div_ceil(SPLAT_BANDS as u32).max(1)
+        (frame.width * frame.height).div_ceil(SPLAT_BANDS as u32).next_power_of_two()
+    }
+
+    fn band(&self, pixel: u32) -> usize {
+        (pixel >> self.band_pixels.trailing_zeros()) as usize
     }
 
     fn new(band_pixels: u32) -> Self {
@@ -241,7 +246,7 @@ impl Splats {
     fn finish(mut self) -> Self {
         let mut counts = [0u32; SPLAT_BANDS];
         for &(p, _) in &self.items {
-            counts[(p / self.band_pixels) as usize] += 1;
+            counts[self.band(p)] += 1;
         }
         let mut next = [0u32; SPLAT_BANDS];
         for b in 0..SPLAT_BANDS {
@@ -251,7 +256,7 @@ impl Splats {
         if counts.iter().filter(|&&c| c > 0).count() > 1 {
             let mut sorted = vec![(0, Vec3::ZERO); self.items.len()];
             for &(p, v) in &self.items {
-                let b = (p / self.band_pixels) as usize;
+                let b = self.band(p);
                 sorted[next[b] as usize] = (p, v);
                 next[b] += 1;
             }
