@@ -59,7 +59,8 @@ fn bpm_error_falls_with_iterations() {
 
 /// The packed light-vertex record keeps directions to 10⁻⁴ rad, throughputs to 2⁻¹³ of their
 /// largest channel, and lengths exactly — on the axes and octant seams the octahedral map folds,
-/// on random directions, and on throughputs from 2⁻⁹⁰ to 2⁹⁰.
+/// on random directions, and on throughputs from 2⁻⁹⁰ to 2¹²⁵; NaN, infinite or negative
+/// throughputs come back invalid.
 #[test]
 fn packed_records_round_trip() {
     use cesta::chapters::bpm::{pack_direction, pack_throughput, unpack_direction, unpack_throughput, MAX_MERGE_LENGTH};
@@ -86,4 +87,13 @@ fn packed_records_round_trip() {
     assert_eq!(unpack_throughput(pack_throughput(Vec3::ZERO, 3)), Vec3::ZERO);
     assert_eq!(pack_throughput(Vec3::ZERO, 3) >> 50, 3);
     assert_eq!(pack_throughput(Vec3::ONE, MAX_MERGE_LENGTH) >> 50, u64::from(MAX_MERGE_LENGTH));
+    // What is not a valid throughput stays invalid, so the film still rejects what it adds.
+    for bad in [Vec3::new(f32::NAN, 1.0, 1.0), Vec3::new(1.0, f32::INFINITY, 0.0), Vec3::new(1.0, -0.5, 0.0), Vec3::splat(f32::MAX)] {
+        let bits = pack_throughput(bad, 7);
+        assert!(!unpack_throughput(bits).is_finite(), "{bad} came back as {}", unpack_throughput(bits));
+        assert_eq!(bits >> 50, 7);
+    }
+    // The largest valid exponent, just below 2^127.
+    let big = Vec3::new(1.5, 1.0, 0.25) * 2f32.powi(125);
+    assert!(((unpack_throughput(pack_throughput(big, 0)) - big).abs().max_element() / big.x) <= (-13.0f32).exp2());
 }

@@ -154,20 +154,25 @@ pub fn unpack_direction(e: [u16; 2]) -> Vec3 {
 /// A throughput (three non-negative channels) and a length in 64 bits: three 14-bit mantissas
 /// sharing an 8-bit exponent (as Ward's RGBE shares one among 8-bit mantissas), then the length
 /// in 14 bits (at most [`MAX_MERGE_LENGTH`]). The largest channel keeps a relative precision of
-/// 2⁻¹⁴, the others the same absolute precision; throughputs below 2⁻¹⁰⁰ are stored as zero.
+/// 2⁻¹⁴, the others the same absolute precision; throughputs below 2⁻¹⁰⁰ are stored as zero. A
+/// throughput that is not finite and non-negative (a defect upstream) comes back as NaN, so that
+/// what it adds is rejected and counted by the film as it was before packing.
 #[must_use]
 pub fn pack_throughput(beta: Vec3, length: u32) -> u64 {
     const BITS: u32 = 14;
     let length = u64::from(length.min(MAX_MERGE_LENGTH)) << 50;
     let m = beta.max_element();
-    debug_assert!(!m.is_nan(), "a light vertex's throughput is NaN");
-    if !(m >= (-100.0f32).exp2()) {
+    // Exponent field 255 marks an invalid throughput; valid ones stay below 2^127 (field ≤ 254).
+    if !(beta.is_finite() && beta.min_element() >= 0.0 && m < 2f32.powi(127)) {
+        return 0xff << (3 * BITS) | length;
+    }
+    if m < (-100.0f32).exp2() {
         return length;
     }
     // m in [2^(e−1), 2^e): the mantissas are the channels in units of 2^(e − 14).
-    let e = (((m.to_bits() >> 23) & 0xff) as i32 - 126).min(128);
+    let e = ((m.to_bits() >> 23) & 0xff) as i32 - 126;
     let scale = f32::from_bits(((BITS as i32 - e + 127) as u32) << 23);
-    let q = |c: f32| u64::from(((c.max(0.0) * scale).round() as u32).min((1 << BITS) - 1));
+    let q = |c: f32| u64::from(((c * scale).round() as u32).min((1 << BITS) - 1));
     q(beta.x) | q(beta.y) << BITS | q(beta.z) << (2 * BITS) | ((e + 127) as u64) << (3 * BITS) | length
 }
 
@@ -176,13 +181,16 @@ pub fn pack_throughput(beta: Vec3, length: u32) -> u64 {
 pub fn unpack_throughput(bits: u64) -> Vec3 {
     const BITS: u32 = 14;
     let e = ((bits >> (3 * BITS)) & 0xff) as u32;
-    if e == 0 {
-        return Vec3::ZERO;
+    match e {
+        0 => Vec3::ZERO,
+        255 => Vec3::NAN,
+        _ => {
+            // 2^(e − 127 − 14), e ≥ 27 for the smallest throughput kept.
+            let scale = f32::from_bits((e - BITS) << 23);
+            let m = |k: u32| ((bits >> (k * BITS)) & ((1 << BITS) - 1)) as f32;
+            Vec3::new(m(0), m(1), m(2)) * scale
+        }
     }
-    // 2^(e − 127 − 14), e ≥ 27 for the smallest throughput kept.
-    let scale = f32::from_bits((e - BITS) << 23);
-    let m = |k: u32| ((bits >> (k * BITS)) & ((1 << BITS) - 1)) as f32;
-    Vec3::new(m(0), m(1), m(2)) * scale
 }
 
 /// A search structure over the light vertices: the hash grid holds [`MergeVertex`] records in
