@@ -356,6 +356,11 @@ fn parse_resolution(s: &str) -> Option<(u32, u32)> {
     (w > 0 && h > 0 && w <= 16384 && h <= 16384).then_some((w, h))
 }
 
+/// `--max-length` must lie in 1 ..= [`MAX_PATH_LENGTH`] (a scene file's value is checked on loading).
+fn check_max_length(l: u32) -> Result<(), String> {
+    if (1..=MAX_PATH_LENGTH).contains(&l) { Ok(()) } else { Err(format!("--max-length {l}: give between 1 and {MAX_PATH_LENGTH} segments")) }
+}
+
 /// Parses `S,T` for `--technique`, for paths of at most `max_length` segments.
 fn parse_technique(text: &str, max_length: u32) -> Result<(u32, u32), String> {
     let parse = |x: &str| x.trim().parse::<u32>().ok();
@@ -476,8 +481,8 @@ fn render_cmd(args: RenderArgs) -> i32 {
         Err(code) => return code,
     };
     let max_length = args.max_length.or(scene.max_length).unwrap_or(10);
-    if !(1..=MAX_PATH_LENGTH).contains(&max_length) {
-        eprintln!("error: --max-length {max_length}: give between 1 and {MAX_PATH_LENGTH} segments");
+    if let Err(m) = check_max_length(max_length) {
+        eprintln!("error: {m}");
         return EXIT_BAD_INPUT;
     }
     if let Some(t) = args.time {
@@ -1030,8 +1035,8 @@ fn diagram_cmd(args: &DiagramArgs) -> i32 {
         ..Settings::default()
     };
     settings.max_length = args.max_length.or(scene.max_length).unwrap_or(settings.max_length);
-    if !(1..=MAX_PATH_LENGTH).contains(&settings.max_length) {
-        return bad(format!("--max-length {}: give between 1 and {MAX_PATH_LENGTH} segments", settings.max_length));
+    if let Err(m) = check_max_length(settings.max_length) {
+        return bad(m);
     }
     settings.photons.k = args.k.max(1);
     if let Some(r) = args.merge_radius {

@@ -452,9 +452,9 @@ impl<T: Located> HashGrid<T> {
             (cells, n)
         };
         let ((xs, nx), (ys, ny), (zs, nz)) = (span(0), span(1), span(2));
-        // First the buckets, each once (two cells can share one), then their bounds, then their
-        // items: the bounds' loads and the items' first cache lines do not wait on one another, so
-        // the processor overlaps their cache misses instead of taking them one after the other.
+        // First the buckets, each once (two cells can share one), then their bounds, then every
+        // cache line of their items prefetched: the loads do not wait on one another, so the
+        // processor overlaps their cache misses instead of taking them one after the other.
         let mut buckets = [0u32; 27];
         let mut n = 0;
         for &cz in &zs[..nz] {
@@ -472,12 +472,9 @@ impl<T: Located> HashGrid<T> {
         for (range, &b) in ranges.iter_mut().zip(&buckets[..n]) {
             *range = (self.starts[b as usize] as usize, self.starts[b as usize + 1] as usize);
             let items = &self.photons[range.0..range.1];
-            let bytes = std::mem::size_of_val(items);
             let base = items.as_ptr().cast::<u8>();
-            let mut off = 0;
-            while off < bytes {
-                prefetch(base.wrapping_add(off));
-                off += 64;
+            for offset in (0..std::mem::size_of_val(items)).step_by(64) {
+                prefetch(base.wrapping_add(offset));
             }
         }
         for &(start, end) in &ranges[..n] {
