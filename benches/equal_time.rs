@@ -7,7 +7,7 @@
 //! Run: `cargo bench --bench equal_time`; `CESTA_EQUAL_SECONDS=N` sets the time per render
 //! (default 10), `CESTA_REFERENCE_ITERATIONS=N` the reference (default 256).
 
-use cesta::bench::env_or;
+use cesta::app::bench::env_or;
 use cesta::film::{compare, Image};
 use cesta::render::{render_with_threads, Settings, Stop};
 use std::path::Path;
@@ -16,7 +16,7 @@ use std::time::Duration;
 const SCENES: [&str; 2] = ["cornell-small-spheres-point.toml", "cornell-large-glass-point.toml"];
 
 fn main() {
-    cesta::bench::tune_allocator();
+    cesta::app::bench::tune_allocator();
     let seconds = env_or("CESTA_EQUAL_SECONDS", 10.0);
     let ref_iterations = env_or("CESTA_REFERENCE_ITERATIONS", 256.0) as u32;
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -27,7 +27,7 @@ fn main() {
         let scene = cesta::load::load(&root.join("scenes").join(name)).unwrap_or_else(|e| panic!("{e}"));
         let make = |algo: &str, seed: u64| {
             let settings = Settings { max_length: 10, seed, ..Settings::default() };
-            ((cesta::chapters::find(algo).unwrap().new)(&scene, &settings), settings)
+            (cesta::chapters::find(algo).unwrap().with_defaults(&scene, &settings), settings)
         };
         let ref_path = dir.join(format!("{}-reference-{ref_iterations}.exr", name.trim_end_matches(".toml")));
         let reference = match Image::load(&ref_path) {

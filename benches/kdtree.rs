@@ -5,14 +5,15 @@
 //!
 //! Run: `cargo bench --bench kdtree` (all three sizes), or `cargo bench --bench kdtree -- 100000`.
 
-use cesta::chapters::kdtree::{HashGrid, KdTree};
+use cesta::chapters::kdtree::KdTree;
+use cesta::hashgrid::HashGrid;
 use cesta::chapters::photons::{trace_map, MapKind, PhotonSettings};
 use cesta::rng::Rng;
 use std::path::Path;
 use std::time::Instant;
 
 fn main() {
-    cesta::bench::tune_allocator();
+    cesta::app::bench::tune_allocator();
     let sizes: Vec<u64> = {
         let args: Vec<u64> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
         if args.is_empty() { vec![100_000, 1_000_000, 10_000_000] } else { args }
@@ -66,7 +67,7 @@ fn main() {
             kd_range,
             grid_q,
             tree.bytes_per_photon(),
-            grid.bytes_per_photon(),
+            grid.bytes_per_item(),
             r2.sqrt(),
             found as f64 / queries.len() as f64
         );

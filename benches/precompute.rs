@@ -5,17 +5,21 @@
 //!
 //! Run: `cargo bench --bench precompute`.
 
-use cesta::render::{render_with_threads, PhotonOptions, Settings, Stop};
+use cesta::options::Options;
+use cesta::render::{render_with_threads, Settings, Stop};
 use std::path::Path;
 
 fn main() {
-    cesta::bench::tune_allocator();
+    cesta::app::bench::tune_allocator();
     let scene = cesta::load::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell-box.toml")).unwrap();
-    let algo = (cesta::chapters::find("pm").unwrap().new)(&scene, &Settings::default());
     let mut times = Vec::new();
     for precompute in [false, true] {
-        let photons = PhotonOptions { gather_rays: 32, precompute, ..PhotonOptions::default() };
-        let settings = Settings { seed: 1, photons, ..Settings::default() };
+        let settings = Settings { seed: 1, ..Settings::default() };
+        let mut options = Options::new().with("gather-rays", 32);
+        if precompute {
+            options.set("precompute", "");
+        }
+        let algo = cesta::chapters::find("pm").unwrap().build(&scene, &settings, &options).unwrap();
         let (film, stats) = render_with_threads(&scene, algo.as_ref(), &settings, Stop::Iterations(2), 2, false, None);
         let t = stats.seconds / stats.iterations as f64;
         let m = film.image().mean();

@@ -43,9 +43,9 @@ fn rate<T>(rays: &[T], mut f: impl FnMut(&T) -> bool) -> f64 {
 }
 
 fn main() {
-    cesta::bench::tune_allocator();
+    cesta::app::bench::tune_allocator();
     println!("{:40} {:>7} {:>12} {:>12} {:>12} {:>12}", "scene", "prims", "closest M/s", "brute M/s", "shadow M/s", "brute M/s");
-    for file in cesta::cli::REFERENCE_SCENES.split(',') {
+    for file in cesta::app::cli::REFERENCE_SCENES.split(',') {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
         let name = path.file_name().and_then(|n| n.to_str()).unwrap_or(file);
         let mut scene = cesta::load::load(&path).unwrap_or_else(|e| panic!("{e}"));

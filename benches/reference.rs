@@ -22,11 +22,12 @@
 //! SmallVCM's does, and its initial radius is SmallVCM's (0.003 × the scene's radius) instead of
 //! chapter 6's 0.1.
 
+use cesta::options::Options;
 use cesta::render::{render_with_threads, Settings, Stop};
 
 /// Counts heap use for the peak-memory column.
 #[global_allocator]
-static ALLOCATOR: cesta::bench::CountingAllocator = cesta::bench::CountingAllocator;
+static ALLOCATOR: cesta::app::bench::CountingAllocator = cesta::app::bench::CountingAllocator;
 use std::path::Path;
 use std::time::Duration;
 
@@ -67,9 +68,9 @@ struct Job {
 
 /// The heap `f` leaves allocated, in MB, with its result.
 fn allocated<T>(f: impl FnOnce() -> T) -> (T, f64) {
-    let before = cesta::bench::heap_mb().unwrap_or(f64::NAN);
+    let before = cesta::app::bench::heap_mb().unwrap_or(f64::NAN);
     let x = f();
-    (x, cesta::bench::heap_mb().unwrap_or(f64::NAN) - before)
+    (x, cesta::app::bench::heap_mb().unwrap_or(f64::NAN) - before)
 }
 
 fn median(v: &[f64]) -> f64 {
@@ -80,10 +81,10 @@ fn median(v: &[f64]) -> f64 {
 }
 
 fn main() {
-    cesta::bench::tune_allocator();
+    cesta::app::bench::tune_allocator();
     let filter: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with('-')).collect();
-    let seconds: f64 = cesta::bench::env_or("CESTA_BENCH_SECONDS", 4.0);
-    let rounds: usize = cesta::bench::env_or("CESTA_BENCH_ROUNDS", 3usize).max(1);
+    let seconds: f64 = cesta::app::bench::env_or("CESTA_BENCH_SECONDS", 4.0);
+    let rounds: usize = cesta::app::bench::env_or("CESTA_BENCH_ROUNDS", 3usize).max(1);
     let (scenes, scene_mb): (Vec<_>, Vec<_>) = SCENES
         .iter()
         .map(|(name, _)| {
@@ -97,15 +98,19 @@ fn main() {
             if !filter.is_empty() && !filter.iter().any(|f| f == label) {
                 continue;
             }
-            let mut settings = Settings { max_length: 10, seed: 1, ..Settings::default() };
-            settings.photons.kd_tree = kd_tree;
-            if algo == "ppm" {
-                // As SmallVCM: one photon path per pixel and pass.
-                settings.light_paths = u64::from(scene.camera.width * scene.camera.height);
-                // SmallVCM's radius for all its merging methods: 0.003 × the scene's radius.
-                settings.photons.max_radius = settings.photons.merge_radius;
+            let settings = Settings { max_length: 10, seed: 1, ..Settings::default() };
+            let entry = cesta::chapters::find(algo).unwrap();
+            let mut options = Options::new();
+            if kd_tree {
+                options.set("kd-tree", "");
             }
-            let (algorithm, algo_mb) = allocated(|| (cesta::chapters::find(algo).unwrap().new)(scene, &settings));
+            if algo == "ppm" {
+                // As SmallVCM: one photon path per pixel and pass, and its radius for all its
+                // merging methods, 0.003 × the scene's radius (the default `--merge-radius`).
+                options.set("light-paths", scene.camera.width * scene.camera.height);
+                options.set("max-radius", options.text(&cesta::chapters::bpm::MERGE_RADIUS).unwrap_or_default().to_string());
+            }
+            let (algorithm, algo_mb) = allocated(|| entry.build(scene, &settings, &options).unwrap_or_else(|e| panic!("{algo}: {e}")));
             let own_mb = scene_mb[i] + algo_mb;
             jobs.push(Job { scene: i, label, algorithm, settings, reference: svcm[column], rates: Vec::new(), own_mb, peak_mb: f64::NAN });
         }
@@ -117,15 +122,15 @@ fn main() {
         for job in &mut jobs {
             let scene = &scenes[job.scene];
             // One warm-up iteration, then a timed run of whole iterations.
-            cesta::bench::reset_peak_memory();
-            let start_mb = cesta::bench::heap_mb().unwrap_or(f64::NAN);
+            cesta::app::bench::reset_peak_memory();
+            let start_mb = cesta::app::bench::heap_mb().unwrap_or(f64::NAN);
             let a = job.algorithm.as_ref();
             let _ = render_with_threads(scene, a, &job.settings, Stop::Iterations(1), 2, false, None);
             let time = Stop::Time(Duration::from_secs_f64(seconds));
             let (_, stats) = render_with_threads(scene, a, &job.settings, time, 2, false, None);
             job.rates.push(stats.iterations as f64 / stats.seconds);
             if round == 0 {
-                job.peak_mb = cesta::bench::peak_memory_mb().unwrap_or(f64::NAN) - start_mb + job.own_mb;
+                job.peak_mb = cesta::app::bench::peak_memory_mb().unwrap_or(f64::NAN) - start_mb + job.own_mb;
             }
         }
     }

@@ -6,11 +6,11 @@
 //!
 //! `vcm` skips vertex merging (no specular surfaces: no S D S paths, and BDPT's connections sample
 //! every path); it is timed against a `Vcm` forced to merge. Prints seconds per iteration of each
-//! and the image means; `tests/vcm.rs` shows that the images agree up to noise.
+//! and the image means; `tests/ch10_vcm.rs` shows that the images agree up to noise.
 //!
 //! Light subpaths are skipped where no light vertex can be joined (only mirror and glass under a
 //! background, no area light: the furnace with its diffuse sphere made a mirror); `bdpt` and
-//! `vcm` are timed against themselves forced to trace them (`tests/skip.rs`: the same image bit
+//! `vcm` are timed against themselves forced to trace them (`tests/engine_skip.rs`: the same image bit
 //! for bit).
 //!
 //! Run: `cargo bench --bench skip`.
@@ -37,11 +37,12 @@ fn time(scene: &cesta::scene::Scene, algo: &dyn Algorithm, n: u32) -> (f64, f64)
 }
 
 fn main() {
-    cesta::bench::tune_allocator();
+    cesta::app::bench::tune_allocator();
     let scene = cesta::load::load_str(&without_spheres(), &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/box.toml")).unwrap();
-    let skipping = (cesta::chapters::find("vcm").unwrap().new)(&scene, &Settings::default());
-    println!("vcm notes: {:?}", skipping.notes());
-    let merging = Vcm { bdpt: Bdpt::new(&scene), merge: true, kd_tree: false, skipped_merging: false };
+    let skipping = cesta::chapters::find("vcm").unwrap().with_defaults(&scene, &Settings::default());
+    println!("vcm skips: {:?}", skipping.skipped());
+    let merge_radius = cesta::options::Options::new().get(&cesta::chapters::bpm::MERGE_RADIUS).unwrap();
+    let merging = Vcm { bdpt: Bdpt::new(&scene), connections: true, merge: true, merge_radius, kd_tree: false, skipped_merging: false };
     let (t_skip, m_skip) = time(&scene, skipping.as_ref(), 8);
     let (t_full, m_full) = time(&scene, &merging, 8);
     println!("vcm, box without spheres: merging {t_full:.3} s/iteration (mean {m_full:.4}), skipped {t_skip:.3} s/iteration (mean {m_skip:.4}): {:.2}× faster", t_full / t_skip);
@@ -49,7 +50,7 @@ fn main() {
     // Trivial scenes: the furnace's three spheres are tested directly, without the BVH.
     let mut furnace = cesta::load::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/furnace.toml")).unwrap();
     for algo in ["pt", "bdpt"] {
-        let a = (cesta::chapters::find(algo).unwrap().new)(&furnace, &Settings::default());
+        let a = cesta::chapters::find(algo).unwrap().with_defaults(&furnace, &Settings::default());
         furnace.set_brute_force(true);
         let (t_direct, m_direct) = time(&furnace, a.as_ref(), 32);
         furnace.set_brute_force(false);

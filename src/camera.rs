@@ -64,6 +64,22 @@ impl Camera {
         (self.forward * self.plane_distance + self.right * x + self.up * y).normalize()
     }
 
+    /// The density, per unit of image area (pixels), of the camera ray in direction `dir` as a
+    /// solid-angle density: d² / cos³ θ, d the distance to the image plane (Veach 1997, §10.2;
+    /// the pinhole's "importance" in the MIS of chapters 3, 9 and 10).
+    #[must_use]
+    #[inline]
+    pub fn pdf_w(&self, dir: Vec3) -> f32 {
+        self.pdf_w_at_cos(dir.dot(self.forward))
+    }
+
+    /// [`Camera::pdf_w`] for a direction at cos θ = `cos` to the view direction.
+    #[must_use]
+    #[inline]
+    pub fn pdf_w_at_cos(&self, cos: f32) -> f32 {
+        self.plane_distance * self.plane_distance / (cos * cos * cos)
+    }
+
     #[must_use]
     pub fn ray(&self, raster: Vec2) -> Ray {
         Ray::new(self.position, self.direction(raster))
@@ -91,7 +107,7 @@ impl Camera {
         let cos = z / distance;
         let px = (x as u32).min(self.width - 1);
         let py = (y as u32).min(self.height - 1);
-        let image_to_solid_angle = self.plane_distance * self.plane_distance / (cos * cos * cos);
+        let image_to_solid_angle = self.pdf_w_at_cos(cos);
         let dir = v / distance;
         Some(Projection {
             raster: Vec2::new(x, y),

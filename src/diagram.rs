@@ -1,17 +1,34 @@
 //! Diagrams: orthographic drawings of a scene and of what the renderer traced in it, for
-//! `cesta diagram` (the kinds themselves are in `chapters/diagrams.rs`, next to the stages whose
-//! data they draw).
+//! `cesta diagram`. This is the model and what every kind shares (the recorded paths of a pixel,
+//! the surface a pixel sees); each kind is drawn by its chapter (`chapters/NN-*/diagram.rs`,
+//! registered in `chapters/mod.rs` as [`DiagramEntry`]) and rasterised by the application
+//! (`app/draw.rs`).
 //!
 //! A [`Drawing`] is a list of primitives in the plane of a [`View`] (scene units), so it can be
 //! snapshot-tested as text before it is rasterised with tiny-skia. The scene is drawn as its
 //! cross-section by the plane through its centre (box walls become lines, a wavy water surface a
 //! wavy line) and its spheres as their silhouettes; emitters, mirrors and glass have their own inks.
 
-use crate::plot::Plot;
-use crate::scene::{Scene, Shape};
-use glam::{Vec2, Vec3};
+use crate::bsdf::Lobe;
+use crate::options::Options;
+use crate::record::{self, Event, Join, Side};
+use crate::render::{render_observed, AlgorithmEntry, Settings, Stop};
+use crate::scene::{Intersection, Scene, Shape};
+use glam::{UVec2, Vec2, Vec3};
 use std::fmt::Write as _;
-use std::path::Path;
+
+/// Line colours for up to eight series (a palette readable on white and by most colour-blind
+/// readers: Okabe & Ito 2008).
+pub const PALETTE: [[u8; 3]; 8] = [
+    [0, 114, 178],
+    [213, 94, 0],
+    [0, 158, 115],
+    [204, 121, 167],
+    [230, 159, 0],
+    [86, 180, 233],
+    [0, 0, 0],
+    [240, 228, 66],
+];
 
 /// Which way the scene is looked at, orthographically, along world axes chosen from the camera:
 /// the world's vertical is the scene's `up`, and the camera's heading is its horizontal direction
@@ -149,7 +166,7 @@ impl Ink {
             Ink::Highlight => [200, 30, 30],
             Ink::Rejected => [170, 170, 170],
             Ink::Text => [20, 20, 20],
-            Ink::Level(l) => crate::plot::PALETTE[usize::from(l) % 6],
+            Ink::Level(l) => PALETTE[usize::from(l) % 6],
         }
     }
 
@@ -328,119 +345,230 @@ impl Drawing {
         }
         s
     }
+}
 
-    /// Rasterises the drawing: panels of `panel` pixels side by side (at most 4 a row), the title
-    /// above, the legend below.
-    #[must_use]
-    pub fn render(&self, panel: u32) -> Option<Plot> {
-        let n = self.panels.len().max(1) as u32;
-        let cols = if n == 4 { 2 } else { n.min(3) };
-        let rows = n.div_ceil(cols);
-        let width = cols * panel;
-        // The title shrinks to fit the width; the legend takes as many columns as its longest entry allows.
-        let title_size = (2.0f32).min((width as f32 - 24.0) / Plot::text_width(&self.title, 1.0).max(1.0));
-        let title_h = 20.0 + 11.0 * title_size;
-        let caption_h = 26.0;
-        let longest = self.legend.iter().map(|(_, t)| Plot::text_width(t, 1.5)).fold(0.0f32, f32::max);
-        let legend_cols = ((width as f32 - 24.0) / (longest + 56.0)).floor().clamp(1.0, 4.0) as usize;
-        let legend_rows = self.legend.len().div_ceil(legend_cols).max(1);
-        let legend_h = 12.0 + 24.0 * legend_rows as f32;
-        let height = (title_h + rows as f32 * (panel as f32 + caption_h) + legend_h) as u32;
-        let mut plot = Plot::new(width, height)?;
-        plot.text(12.0, 10.0, &self.title, title_size, Ink::Text.rgb());
-        let (lo, hi) = self.bounds;
-        let extent = (hi - lo).max(Vec2::splat(1e-6));
-        let margin = 24.0;
-        let scale = ((panel as f32 - 2.0 * margin) / extent.x).min((panel as f32 - 2.0 * margin) / extent.y);
-        let panels: Vec<Panel> = if self.panels.is_empty() { vec![Panel::default()] } else { self.panels.clone() };
-        for (i, p) in panels.iter().enumerate() {
-            let (cx, cy) = ((i as u32 % cols) as f32 * panel as f32, title_h + (i as u32 / cols) as f32 * (panel as f32 + caption_h));
-            let offset = Vec2::new((panel as f32 - extent.x * scale) / 2.0, (panel as f32 - extent.y * scale) / 2.0);
-            // Each panel is drawn on its own pixmap, so what lies outside the bounds is cut off at
-            // the panel's edge instead of running into the title, the legend or its neighbours.
-            let mut sub = Plot::new(panel, panel)?;
-            let to_px = |v: Vec2| (offset.x + (v.x - lo.x) * scale, offset.y + (hi.y - v.y) * scale);
-            // Labels last, over the lines.
-            let mut placed = Vec::new();
-            let (labels, shapes): (Vec<&Item>, Vec<&Item>) = self.outline.iter().chain(&p.items).partition(|i| matches!(i, Item::Label { .. }));
-            for item in shapes.into_iter().chain(labels) {
-                draw(&mut sub, item, &to_px, scale, &mut placed);
-            }
-            plot.pixmap.draw_pixmap(cx as i32, (cy + caption_h) as i32, sub.pixmap.as_ref(), &tiny_skia::PixmapPaint::default(), tiny_skia::Transform::identity(), None);
-            let size = (1.6f32).min((panel as f32 - 24.0) / Plot::text_width(&p.caption, 1.0).max(1.0));
-            plot.text(cx + 12.0, cy + 4.0, &p.caption, size, Ink::Text.rgb());
-        }
-        // The legend.
-        let y0 = height as f32 - legend_h + 8.0;
-        let col_w = (width as f32 - 24.0) / legend_cols as f32;
-        for (i, (key, text)) in self.legend.iter().enumerate() {
-            let (x, y) = (12.0 + (i % legend_cols) as f32 * col_w, y0 + (i / legend_cols) as f32 * 24.0);
-            match key {
-                Key::Line(ink, dashed) => plot.line(&[(x, y + 8.0), (x + 28.0, y + 8.0)], 2.5, ink.rgb(), *dashed),
-                Key::Mark(mark, ink) => draw_mark(&mut plot, *mark, *ink, x + 14.0, y + 8.0),
-            }
-            plot.text(x + 36.0, y + 1.0, text, 1.5, Ink::Text.rgb());
-        }
-        Some(plot)
-    }
+// ---------------------------------------------------------------------------------------------
+// The kinds: what they are given, how they are registered, what they share
+// ---------------------------------------------------------------------------------------------
 
-    /// Renders and saves the drawing as PNG (atomically).
+/// What a diagram is asked to draw.
+#[derive(Clone, Debug, Default)]
+pub struct DiagramOptions {
+    /// The algorithm whose paths are drawn (kinds that draw recorded paths).
+    pub algo: Option<String>,
+    /// The pixel whose sample (or surface point) is drawn. Default: the centre of the lower third
+    /// (the floor, in the Cornell boxes).
+    pub pixel: Option<UVec2>,
+    /// Draw this many pixels' samples (or light paths, for `lt`) instead of one, spread over the image.
+    pub paths: Option<u32>,
+    pub view: Option<View>,
+    pub settings: Settings,
+    /// Algorithm options (`k`, `merge-radius`, …), read by the kinds and algorithms that have them.
+    pub options: Options,
+    /// Photons in each map for `photons`, on the surface for `kdtree`, in the map for `knn`, per pass
+    /// for `ppm`.
+    pub photons: Option<u64>,
+}
+
+/// A kind of diagram, registered by its chapter in `chapters/mod.rs` like an algorithm.
+pub struct DiagramEntry {
+    /// The name given to `--kind`.
+    pub kind: &'static str,
+    pub chapter: &'static str,
+    pub summary: &'static str,
+    /// Draws it for `scene` (call [`DiagramEntry::diagram`], which checks the options first).
+    pub draw: fn(&Scene, &DiagramOptions) -> Result<Drawing, String>,
+}
+
+impl DiagramEntry {
+    /// The diagram for `scene`.
     ///
     /// # Errors
-    /// If the size is impossible or the file cannot be written.
-    pub fn save(&self, path: &Path, panel: u32) -> Result<(), String> {
-        self.render(panel).ok_or_else(|| "the figure is too large to draw".to_string())?.save(path)
+    /// A pixel outside the image, or nothing to draw (with why).
+    pub fn diagram(&self, scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
+        if let Some(p) = o.pixel {
+            if p.x >= scene.camera.width || p.y >= scene.camera.height {
+                return Err(format!("--pixel {},{}: outside the {}×{} image", p.x, p.y, scene.camera.width, scene.camera.height));
+            }
+        }
+        (self.draw)(scene, o)
     }
 }
 
-/// Draws one item; labels are moved up or down, in steps of their height, off the labels already
-/// `placed` (pixel rectangles x, y, w, h).
-fn draw(plot: &mut Plot, item: &Item, to_px: &dyn Fn(Vec2) -> (f32, f32), scale: f32, placed: &mut Vec<[f32; 4]>) {
-    match item {
-        Item::Line { points, ink, dashed, width } => {
-            let pts: Vec<(f32, f32)> = points.iter().map(|p| to_px(*p)).collect();
-            plot.line(&pts, *width, ink.rgb(), *dashed);
-        }
-        Item::Circle { centre, radius, ink, filled } => {
-            let (x, y) = to_px(*centre);
-            if *filled {
-                plot.dot(x, y, (radius * scale).max(0.5), ink.rgb());
-            } else {
-                plot.ring(x, y, (radius * scale).max(0.5), 1.5, ink.rgb());
+pub fn pixel_index(scene: &Scene, p: UVec2) -> u64 {
+    u64::from(p.y) * u64::from(scene.camera.width) + u64::from(p.x)
+}
+
+pub fn default_pixel(scene: &Scene) -> UVec2 {
+    UVec2::new(scene.camera.width / 2, scene.camera.height * 5 / 6)
+}
+
+/// Renders one iteration of algorithm `entry` (with those of `options` it has) on a one-thread
+/// pool of the recorder's, recording the items `focus`.
+///
+/// # Errors
+/// An option value the algorithm refuses, or a recording that failed.
+pub fn record_items(scene: &Scene, settings: &Settings, entry: &AlgorithmEntry, options: &Options, focus: Vec<u64>) -> Result<Vec<(u64, Event)>, String> {
+    let a = entry.build(scene, settings, &options.restricted(entry.options))?;
+    let (_, events) = record::recorded(focus, || render_observed(scene, a.as_ref(), settings, Stop::Iterations(1), false, None, &mut |_, _| {}))?;
+    Ok(events)
+}
+
+pub fn vertex_mark(scene: &Scene, hit: &Intersection, delta: bool) -> Mark {
+    if hit.light().is_some() {
+        Mark::Emitter
+    } else if delta {
+        Mark::Specular
+    } else if scene.materials[hit.material as usize].lobes().contains(&Lobe::Glossy) {
+        Mark::Glossy
+    } else {
+        Mark::Diffuse
+    }
+}
+
+pub fn vertex_legend() -> Vec<(Key, String)> {
+    vec![
+        (Key::Mark(Mark::Camera, Ink::Camera), "camera (pinhole)".into()),
+        (Key::Mark(Mark::Emitter, Ink::Emitter), "on a light".into()),
+        (Key::Mark(Mark::Diffuse, Ink::Text), "diffuse vertex".into()),
+        (Key::Mark(Mark::Glossy, Ink::Text), "glossy vertex".into()),
+        (Key::Mark(Mark::Specular, Ink::Text), "specular vertex".into()),
+    ]
+}
+
+/// The subpaths of one item, as polylines with their vertex marks.
+pub fn subpaths(scene: &Scene, proj: &Projection, events: &[Event], items: &mut Vec<Item>) {
+    let mut camera = vec![proj.project(scene.camera.position)];
+    let mut light: Vec<Vec2> = Vec::new();
+    let mut marks = Vec::new();
+    for e in events {
+        match e {
+            Event::LightStart(l) => {
+                light = vec![proj.project(l.point)];
+                marks.push(Item::Mark { at: proj.project(l.point), mark: Mark::Emitter, ink: Ink::Emitter });
             }
-        }
-        Item::Mark { at, mark, ink } => {
-            let (x, y) = to_px(*at);
-            draw_mark(plot, *mark, *ink, x, y);
-        }
-        Item::Label { at, text, ink } => {
-            let (x, y0) = to_px(*at);
-            let w = Plot::text_width(text, 1.4) + 6.0;
-            // Kept inside the figure.
-            let x = x.min(plot.pixmap.width() as f32 - w - 6.0);
-            let overlaps = |y: f32, placed: &[[f32; 4]]| placed.iter().any(|r| x + 5.0 < r[0] + r[2] && r[0] < x + 5.0 + w && y - 16.0 < r[1] + r[3] && r[1] < y + 1.0);
-            let y = (0..24).map(|i| y0 + 18.0 * if i % 2 == 0 { (i / 2) as f32 } else { -((i + 1) / 2) as f32 }).find(|y| !overlaps(*y, placed)).unwrap_or(y0);
-            placed.push([x + 5.0, y - 16.0, w, 17.0]);
-            if (y - y0).abs() > 1.0 {
-                plot.line(&[(x, y0), (x + 5.0, y - 8.0)], 0.8, ink.rgb(), false);
+            Event::Vertex { side, hit, delta } => {
+                let (line, ink) = if *side == Side::Camera { (&mut camera, Ink::CameraPath) } else { (&mut light, Ink::LightPath) };
+                line.push(proj.project(hit.p));
+                marks.push(Item::Mark { at: proj.project(hit.p), mark: vertex_mark(scene, hit, *delta), ink });
             }
-            plot.rect(x + 5.0, y - 16.0, w, 17.0, [255, 255, 255]);
-            plot.text(x + 8.0, y - 15.0, text, 1.4, ink.rgb());
+            Event::Joined { .. } => {}
+        }
+    }
+    if light.len() > 1 {
+        items.push(Item::Line { points: light, ink: Ink::LightPath, dashed: false, width: 2.5 });
+    }
+    if camera.len() > 1 {
+        items.push(Item::Line { points: camera, ink: Ink::CameraPath, dashed: false, width: 2.5 });
+    }
+    items.extend(marks);
+}
+
+/// The joins of one item as dashed lines (connections, light samples, camera splats) and merges.
+pub fn joins(proj: &Projection, events: &[Event], r: f32, items: &mut Vec<Item>, label: bool) {
+    for e in events {
+        let Event::Joined { join, s, t, light_point, camera_point, weight, .. } = e else {
+            continue;
+        };
+        let (a, b) = (proj.project(*light_point), proj.project(*camera_point));
+        let text = format!("({s},{t}) w={weight:.2}");
+        match join {
+            Join::Connection | Join::LightSample | Join::CameraSplat => {
+                items.push(Item::Line { points: vec![a, b], ink: Ink::Connection, dashed: true, width: 1.8 });
+                if label {
+                    items.push(Item::Label { at: b + (a - b) * 0.3, text, ink: Ink::Connection });
+                }
+            }
+            Join::EmitterHit => {
+                if label {
+                    items.push(Item::Label { at: a, text, ink: Ink::Emitter });
+                }
+            }
+            Join::Merge => {
+                items.push(Item::Circle { centre: b, radius: r, ink: Ink::Merge, filled: false });
+                items.push(Item::Line { points: vec![a, b], ink: Ink::Merge, dashed: false, width: 1.2 });
+                items.push(Item::Mark { at: a, mark: Mark::Dot, ink: Ink::Merge });
+                if label {
+                    items.push(Item::Label { at: a, text, ink: Ink::Merge });
+                }
+            }
         }
     }
 }
 
-fn draw_mark(plot: &mut Plot, mark: Mark, ink: Ink, x: f32, y: f32) {
-    let c = ink.rgb();
-    match mark {
-        Mark::Diffuse => plot.dot(x, y, 5.0, c),
-        Mark::Glossy => plot.polygon(&[(x, y - 6.5), (x + 6.5, y), (x, y + 6.5), (x - 6.5, y)], c),
-        Mark::Specular => plot.ring(x, y, 5.5, 2.0, c),
-        Mark::Emitter => {
-            plot.polygon(&[(x - 6.0, y - 6.0), (x + 6.0, y - 6.0), (x + 6.0, y + 6.0), (x - 6.0, y + 6.0)], c);
-            plot.ring(x, y, 8.5, 1.5, c);
-        }
-        Mark::Camera => plot.polygon(&[(x - 7.0, y - 7.0), (x + 8.0, y), (x - 7.0, y + 7.0)], c),
-        Mark::Dot => plot.dot(x, y, 2.2, c),
+pub fn group(events: Vec<(u64, Event)>) -> std::collections::BTreeMap<u64, Vec<Event>> {
+    let mut m: std::collections::BTreeMap<u64, Vec<Event>> = std::collections::BTreeMap::new();
+    for (i, e) in events {
+        m.entry(i).or_default().push(e);
+    }
+    m
+}
+
+/// `n` pixels spread over the middle 70 % of the image (its edges may see the outside of the
+/// box): evenly across, and down by the golden ratio's fractions.
+pub fn spread(scene: &Scene, n: u32) -> Vec<u64> {
+    let (w, h) = (scene.camera.width as f32, scene.camera.height as f32);
+    (0..n)
+        .map(|i| {
+            let x = w * (0.15 + 0.7 * (i as f32 + 0.5) / n as f32);
+            let y = h * (0.15 + 0.7 * (0.5 + i as f32 * 0.618_034).fract());
+            pixel_index(scene, UVec2::new((x as u32).min(scene.camera.width - 1), (y as u32).min(scene.camera.height - 1)))
+        })
+        .collect()
+}
+
+/// The most samples or light paths `--paths` draws (more would not be legible).
+pub const MAX_PATHS: u32 = 64;
+
+/// The items to record: one pixel, or `n` spread over the image (light paths 0 … n−1 for `lt`,
+/// which has no pixel samples: 4 by default).
+pub fn focus(scene: &Scene, o: &DiagramOptions, light_paths: bool) -> Result<Vec<u64>, String> {
+    match (o.paths, light_paths) {
+        (Some(n), _) if n == 0 || n > MAX_PATHS => Err(format!("--paths {n}: give 1 to {MAX_PATHS}")),
+        (Some(_), _) if o.pixel.is_some() => Err("give --pixel or --paths, not both".into()),
+        (None, true) if o.pixel.is_some() => Err("lt traces light paths, not pixel samples: give --paths N instead of --pixel".into()),
+        (n, true) => Ok((0..u64::from(n.unwrap_or(4))).collect()),
+        (Some(n), false) => Ok(spread(scene, n)),
+        (None, false) => Ok(vec![pixel_index(scene, o.pixel.unwrap_or_else(|| default_pixel(scene)))]),
     }
 }
+
+/// The pixels a kind that picks its own sample looks at: `--pixel`, or the default pixel followed
+/// by 64 spread over the image.
+pub fn candidates(scene: &Scene, o: &DiagramOptions) -> Vec<u64> {
+    let mut c = vec![pixel_index(scene, o.pixel.unwrap_or_else(|| default_pixel(scene)))];
+    if o.pixel.is_none() {
+        c.extend(spread(scene, 64));
+    }
+    c
+}
+
+/// The first non-specular surface the pixel's centre ray meets (through mirrors and glass, taking
+/// the transmitted direction), for the queries of `knn`, `kdtree` and `ppm`.
+pub fn query_point(scene: &Scene, pixel: UVec2) -> Option<Intersection> {
+    let mut ray = scene.camera.ray(pixel.as_vec2() + 0.5);
+    for _ in 0..16 {
+        let hit = scene.intersect(&ray)?;
+        let bsdf = scene.bsdf(&hit)?;
+        if !bsdf.is_delta() {
+            return Some(hit);
+        }
+        // The larger-probability branch (transmission through water and glass at most angles).
+        let bs = bsdf.sample(0.99, Vec2::splat(0.5), crate::bsdf::Mode::Radiance)?;
+        ray = hit.spawn(bs.wi);
+    }
+    None
+}
+
+/// The surface point `query` sees (`shown` is the pixel named in the error), or why there is none.
+pub fn surface_seen(scene: &Scene, query: UVec2, shown: UVec2) -> Result<Intersection, String> {
+    query_point(scene, query).ok_or_else(|| format!("pixel {},{} sees no diffuse or glossy surface", shown.x, shown.y))
+}
+
+/// The view of `hit`'s surface face on (unless `--view` says otherwise), cut through `hit`.
+pub fn surface_view(scene: &Scene, o: &DiagramOptions, hit: &Intersection) -> Projection {
+    let mut proj = Projection::new(scene, o.view.unwrap_or_else(|| Projection::facing(scene, hit.ng)));
+    proj.depth = hit.p[proj.axis(2)];
+    proj
+}
+

@@ -552,8 +552,8 @@ fn build(d: &Doc, desc: FileDesc) -> Result<Scene, SceneError> {
 
     let mut b = SceneBuilder::default();
     if let Some(l) = desc.render.max_length {
-        if !(1..=crate::render::MAX_PATH_LENGTH).contains(&l) {
-            return Err(d.error(&[key("render"), key("max_length")], format!("the maximum path length is {l}; give between 1 and {} segments", crate::render::MAX_PATH_LENGTH)));
+        if l < 1 {
+            return Err(d.error(&[key("render"), key("max_length")], format!("the maximum path length is {l}; give at least 1 segment")));
         }
         b.max_length = Some(l);
     }

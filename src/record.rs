@@ -7,7 +7,7 @@
 //! path i belongs to pixel i) and every event of a focused item is stored in order. [`recorded`] runs
 //! a render on one thread of its own, so the events come in the order the integrator made them.
 
-use crate::bsdf::Bsdf;
+
 use crate::light::{Emission, Light, LightSample, Target};
 use crate::scene::{Intersection, Scene};
 use glam::Vec3;
@@ -153,7 +153,7 @@ fn record_now(f: impl FnOnce() -> Event) {
 #[inline]
 pub fn vertex(scene: &Scene, side: Side, hit: &Intersection) {
     record(|| {
-        let delta = Bsdf::new(&scene.materials[hit.material as usize], hit.ng, hit.ns, hit.wo).is_some_and(|b| b.is_delta());
+        let delta = scene.bsdf(hit).is_some_and(|b| b.is_delta());
         Event::Vertex { side, hit: *hit, delta }
     });
 }

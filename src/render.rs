@@ -10,6 +10,7 @@
 //! order. So the same seed gives the same bits whatever the number of threads.
 
 use crate::film::{valid_sample, Film, Frame};
+use crate::options::{OptionSpec, Options};
 use crate::rng::Rng;
 use crate::sampling::Heuristic;
 use crate::scene::{take_ray_count, Scene};
@@ -18,89 +19,23 @@ use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-/// The longest paths (in segments) the engine renders: stages may store a path's length in 14
-/// bits (chapter 9's packed light vertices), and no scene needs more.
-pub const MAX_PATH_LENGTH: u32 = (1 << 14) - 1;
-
-/// Settings every algorithm reads. Documented defaults in [`Settings::default`].
+/// Settings every algorithm reads. Documented defaults in [`Settings::default`]. What only some
+/// algorithms read (photon counts, radii, techniques) is theirs to declare: see
+/// [`AlgorithmEntry::options`].
 #[derive(Clone, Debug)]
 pub struct Settings {
-    /// Maximum number of path segments (edges), counting the one from the camera. Default 10; at
-    /// most [`MAX_PATH_LENGTH`].
+    /// Maximum number of path segments (edges), counting the one from the camera. Default 10.
+    /// An algorithm that stores lengths in fewer bits states its own limit.
     pub max_length: u32,
     /// MIS heuristic where an algorithm combines techniques. Default: power.
     pub heuristic: Heuristic,
     /// Base seed. Default 0.
     pub seed: u64,
-    /// Light paths per iteration for light-based algorithms; 0 = one per pixel (the default).
-    pub light_paths: u64,
-    /// Render one sampling technique alone (algorithms that combine several, see
-    /// [`Algorithm::splits_techniques`]). Default: all of them.
-    pub technique: Option<Technique>,
-    /// Parameters of the photon-mapping chapters.
-    pub photons: PhotonOptions,
-}
-
-/// Parameters of the photon-mapping algorithms (chapters 6–7), with the lecture's defaults.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PhotonOptions {
-    /// Photons stored in the global map per iteration. Default 200 000.
-    pub global: u64,
-    /// Photons stored in the caustic map per iteration. Default 50 000.
-    pub caustic: u64,
-    /// Photons per radiance estimate (k nearest). Default 50.
-    pub k: usize,
-    /// Fewer photons than this within the maximum radius give no estimate (the lecture's 5).
-    pub min_photons: usize,
-    /// Largest search radius, as a fraction of the scene's bounding-sphere radius. Default 0.1.
-    pub max_radius: f32,
-    /// Cone filter constant k_f ≥ 1 (Jensen 2001, §7.2.1), or `None` for the plain estimate.
-    pub cone: Option<f32>,
-    /// Final-gathering rays per camera vertex. Default 64.
-    pub gather_rays: u32,
-    /// Precompute radiance at photon positions for the gather rays (Christensen 1999). Default off.
-    pub precompute: bool,
-    /// Direct visualisation shows the caustic map instead of the global one. Default off.
-    pub show_caustic_map: bool,
-    /// Vertex merging's initial radius, as a fraction of the scene's bounding-sphere radius
-    /// (SmallVCM's default). Default 0.003.
-    pub merge_radius: f32,
-    /// Vertex merging searches with chapter 5's kd-tree instead of its hash grid (the faster one,
-    /// the default: `cargo bench --bench reference -- vcm` with and without). Default off.
-    pub kd_tree: bool,
-    /// `vcm`: the connection techniques on (off: chapter 9's estimator). Default on.
-    pub connections: bool,
-    /// `vcm`: the merging technique on (off: BDPT's estimator). Default on.
-    pub merging: bool,
-}
-
-impl Default for PhotonOptions {
-    fn default() -> Self {
-        PhotonOptions { global: 200_000, caustic: 50_000, k: 50, min_photons: 5, max_radius: 0.1, cone: None, gather_rays: 64, precompute: false, show_caustic_map: false, merge_radius: 0.003, kd_tree: false, connections: true, merging: true }
-    }
-}
-
-/// One bidirectional sampling technique (Veach 1997, §10.2): `s` vertices from the light subpath and
-/// `t` from the camera subpath, so paths of s + t − 1 segments. `weighted`: multiplied by its MIS
-/// weight (the technique's share of the full image) or not (its own unbiased estimate).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Technique {
-    pub s: u32,
-    pub t: u32,
-    pub weighted: bool,
 }
 
 impl Default for Settings {
     fn default() -> Self {
-        Settings { max_length: 10, heuristic: Heuristic::Power, seed: 0, light_paths: 0, technique: None, photons: PhotonOptions::default() }
-    }
-}
-
-impl Settings {
-    /// Light paths per iteration for an image of `pixels` pixels.
-    #[must_use]
-    pub fn light_paths_for(&self, pixels: u64) -> u64 {
-        if self.light_paths > 0 { self.light_paths } else { pixels }
+        Settings { max_length: 10, heuristic: Heuristic::Power, seed: 0 }
     }
 }
 
@@ -110,14 +45,14 @@ pub trait Algorithm: Sync {
     /// receives this iteration's estimate of its value.
     fn iteration(&self, scene: &Scene, settings: &Settings, iteration: u32, frame: &mut Frame);
 
-    /// What the algorithm skipped or decided for this scene, for the render summary.
-    fn notes(&self) -> Vec<String> {
+    /// The work the algorithm skips for this scene, and why (for `--explain` and `cesta info`).
+    fn skipped(&self) -> Vec<String> {
         Vec::new()
     }
 
-    /// Whether the algorithm honours [`Settings::technique`] (renders one (s, t) technique alone).
-    fn splits_techniques(&self) -> bool {
-        false
+    /// What else the algorithm decided or should tell about its estimate, for the render summary.
+    fn notes(&self) -> Vec<String> {
+        Vec::new()
     }
 
     /// Whether each frame is the algorithm's whole current estimate (progressive methods that keep
@@ -133,8 +68,33 @@ pub struct AlgorithmEntry {
     pub name: &'static str,
     pub chapter: &'static str,
     pub summary: &'static str,
-    /// Prepares the algorithm for a scene.
-    pub new: fn(&Scene, &Settings) -> Box<dyn Algorithm>,
+    /// The options the algorithm reads beyond [`Settings`], with their defaults.
+    pub options: &'static [&'static OptionSpec],
+    /// Prepares the algorithm for a scene, reading and checking its options.
+    pub new: fn(&Scene, &Settings, &Options) -> Result<Box<dyn Algorithm>, String>,
+}
+
+impl AlgorithmEntry {
+    /// The algorithm for `scene`, with `options` (each checked to be one of its own).
+    ///
+    /// # Errors
+    /// An option the algorithm does not have, or a value it cannot use, named with the option.
+    pub fn build(&self, scene: &Scene, settings: &Settings, options: &Options) -> Result<Box<dyn Algorithm>, String> {
+        options.only(self.name, self.options)?;
+        (self.new)(scene, settings, options)
+    }
+
+    /// The algorithm with every option at its default.
+    ///
+    /// # Panics
+    /// If the defaults do not suit the settings (a path length beyond the algorithm's limit).
+    #[must_use]
+    pub fn with_defaults(&self, scene: &Scene, settings: &Settings) -> Box<dyn Algorithm> {
+        match self.build(scene, settings, &Options::new()) {
+            Ok(a) => a,
+            Err(e) => panic!("{}: {e}", self.name),
+        }
+    }
 }
 
 static RAYS: AtomicU64 = AtomicU64::new(0);

@@ -1,5 +1,5 @@
 //! Sampling routines, each beside its density. Directions are in a local frame whose z axis is the
-//! normal (or the lobe axis). Every pair has a χ² test in `tests/sampling.rs`.
+//! normal (or the lobe axis). Every pair has a χ² test in `tests/engine_sampling.rs`.
 
 use crate::math::sin_cos_turns;
 use glam::{Vec2, Vec3};

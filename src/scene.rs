@@ -1,7 +1,7 @@
 //! The built scene: primitives in a BVH, materials, lights chosen by power, the camera; ray queries;
 //! and the analysis of which kinds of light path the scene can produce (`SceneInfo`).
 
-use crate::bsdf::{Lobe, Material};
+use crate::bsdf::{Bsdf, Lobe, Material};
 use crate::bvh::Bvh;
 use crate::camera::Camera;
 use crate::geometry::{
@@ -68,6 +68,13 @@ impl Intersection {
     pub fn spawn(&self, d: Vec3) -> Ray {
         let o = offset_ray_origin(self.p, self.err, self.ng, d);
         Ray { o, d, t_max: f32::INFINITY, skip: [self.prim, NO_PRIM] }
+    }
+
+    /// The geometric normal on the side of `wo`, the side the point is seen from.
+    #[must_use]
+    #[inline]
+    pub fn facing_normal(&self) -> Vec3 {
+        if self.wo.dot(self.ng) >= 0.0 { self.ng } else { -self.ng }
     }
 
     /// The emitter this point lies on, if any.
@@ -147,26 +154,13 @@ impl SceneInfo {
         let only_delta = !self.has_hittable_lights() && self.has_delta_lights();
         s += &format!("  lights reachable by BSDF sampling: {}\n", yes(self.has_hittable_lights()));
         if self.specular {
-            s += "  light tracing cannot reach paths ending ... S E (pinhole): mirrors and glass seen directly are black\n";
+            s += "  paths ending ... S E (mirrors and glass seen by the pinhole): no light path can be joined to the camera there\n";
         }
         if only_delta && self.specular {
-            s += "  only delta lights and a pinhole: L S+ (D|G) S+ E paths (e.g. caustics seen in a mirror or through water) have no technique without merging\n";
+            s += "  only delta lights and a pinhole: L S+ (D|G) S+ E paths (e.g. caustics seen in a mirror or through water) cannot be sampled from either end nor joined by a segment\n";
         }
-        s += "work skipped:\n";
+        s += "work the engine skips:\n";
         let mut skipped = 0;
-        if !self.has_hittable_lights() {
-            s += "  pt: emitter lookups and MIS weights on BSDF-sampled hits (no light can be hit)\n";
-            skipped += 1;
-        }
-        if !self.specular {
-            s += "  photon mapping: the caustic map (no specular surfaces)\n";
-            s += "  vcm: vertex merging (no specular surfaces, so no S D S paths: BDPT's connections sample every path)\n";
-            skipped += 2;
-        }
-        if !self.light_paths_contribute() {
-            s += "  lt, bdpt, bpm, vcm: light subpaths (no diffuse or glossy surface and no area light: nothing a light path reaches can be joined to the camera)\n";
-            skipped += 1;
-        }
         if self.triangles + self.spheres <= crate::bvh::BRUTE_FORCE_MAX {
             s += &format!("  ray casting: BVH traversal ({} primitives are tested directly, triangles eight at a time)\n", self.triangles + self.spheres);
             skipped += 1;
@@ -637,5 +631,13 @@ impl Scene {
     #[must_use]
     pub fn light_pmf(&self, l: u32) -> f32 {
         self.light_distribution.pmf(l as usize)
+    }
+
+    /// The BSDF at `hit`, oriented for the direction it was reached from (`hit.wo`); `None` on the
+    /// back of a one-sided surface. Inlined, as [`Bsdf::new`] is.
+    #[must_use]
+    #[inline(always)]
+    pub fn bsdf(&self, hit: &Intersection) -> Option<Bsdf<'_>> {
+        Bsdf::new(&self.materials[hit.material as usize], hit.ng, hit.ns, hit.wo)
     }
 }

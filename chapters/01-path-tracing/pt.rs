@@ -22,7 +22,7 @@
 //! Skipped work: with only delta lights (point, directional) no BSDF-sampled ray can hit a light, so
 //! emitter lookups and the MIS weights are not computed (`cesta info` reports it).
 
-use crate::bsdf::{Bsdf, Mode};
+use crate::bsdf::Mode;
 use crate::render::{for_each_pixel, Algorithm, AlgorithmEntry, Settings};
 use crate::rng::Rng;
 use crate::film::Frame;
@@ -35,7 +35,8 @@ pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "pt",
     chapter: "01-path-tracing",
     summary: "path tracing with next-event estimation and MIS",
-    new: |scene, _| Box::new(PathTracer::new(scene)),
+    options: &[],
+    new: |scene, _, _| Ok(Box::new(PathTracer::new(scene))),
 };
 
 pub struct PathTracer {
@@ -86,7 +87,7 @@ impl PathTracer {
             if segments == settings.max_length {
                 break;
             }
-            let Some(bsdf) = Bsdf::new(&scene.materials[hit.material as usize], hit.ng, hit.ns, hit.wo) else {
+            let Some(bsdf) = scene.bsdf(&hit) else {
                 break; // the back of a one-sided surface
             };
             let q = bsdf.continuation();
@@ -145,7 +146,7 @@ impl Algorithm for PathTracer {
         });
     }
 
-    fn notes(&self) -> Vec<String> {
+    fn skipped(&self) -> Vec<String> {
         if self.hittable_lights {
             Vec::new()
         } else {

@@ -20,10 +20,11 @@
 //! cargo run --release -- render scenes/cornell-large-glass-point.toml --algo lt --spp 32 --out lt.png
 //! ```
 
-use crate::bsdf::{Bsdf, Mode};
+use crate::bsdf::Mode;
 use crate::film::Frame;
 use crate::geometry::NO_PRIM;
 use crate::math::offset_ray_origin;
+use crate::options::{require, OptionSpec};
 use crate::render::{for_each_light_path, Algorithm, AlgorithmEntry, Settings, Splats};
 use crate::record::{self, Event, Join, Side};
 use crate::rng::Rng;
@@ -33,10 +34,22 @@ pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "lt",
     chapter: "02-light-tracing",
     summary: "light tracing: light paths connected to the camera",
-    new: |scene, _| Box::new(LightTracer { skipped: !scene.info.light_paths_contribute() }),
+    options: &[&LIGHT_PATHS],
+    new: |scene, _, options| {
+        let light_paths: Option<u64> = options.value(&LIGHT_PATHS)?;
+        if let Some(n) = light_paths {
+            require(n > 0, || "--light-paths 0: give at least one light path per iteration".into())?;
+        }
+        Ok(Box::new(LightTracer { skipped: !scene.info.light_paths_contribute(), light_paths }))
+    },
 };
 
+/// `--light-paths N`: light paths per iteration (default: one per pixel).
+pub const LIGHT_PATHS: OptionSpec = OptionSpec { name: "light-paths", value: Some("N"), default: None, help: "lt: light paths per iteration (default: one per pixel)" };
+
 pub struct LightTracer {
+    /// Light paths per iteration; `None`: one per pixel.
+    pub light_paths: Option<u64>,
     /// No light path can reach the camera (only specular surfaces and no area light, see
     /// `SceneInfo::light_paths_contribute`): the image is black, and no path is traced.
     pub skipped: bool,
@@ -78,9 +91,7 @@ impl LightTracer {
         for k in 1..settings.max_length {
             let Some(hit) = scene.intersect(&ray) else { break };
             record::vertex(scene, Side::Light, &hit);
-            let Some(bsdf) = Bsdf::new(&scene.materials[hit.material as usize], hit.ng, hit.ns, hit.wo) else {
-                break;
-            };
+            let Some(bsdf) = scene.bsdf(&hit) else { break };
             let q = bsdf.continuation();
             if q <= 0.0 {
                 break;
@@ -111,7 +122,7 @@ impl LightTracer {
 
 impl Algorithm for LightTracer {
     fn iteration(&self, scene: &Scene, settings: &Settings, iteration: u32, frame: &mut Frame) {
-        let n = settings.light_paths_for((frame.width * frame.height) as u64);
+        let n = self.light_paths.unwrap_or(u64::from(frame.width * frame.height));
         if self.skipped {
             return;
         }
@@ -120,7 +131,7 @@ impl Algorithm for LightTracer {
         });
     }
 
-    fn notes(&self) -> Vec<String> {
+    fn skipped(&self) -> Vec<String> {
         if self.skipped {
             vec!["skipped light tracing: no diffuse or glossy surface and no area light, so every light path ends ... S E, which a pinhole cannot see (the image is black)".into()]
         } else {

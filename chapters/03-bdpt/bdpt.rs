@@ -19,7 +19,9 @@
 //! inert here, where the merging constants are zero.
 //!
 //! The light vertices of a pixel sample are kept in [`PathVertex`], the one path-vertex type the
-//! photon chapters and VCM reuse; the camera subpath is never stored (tech. rep. §1).
+//! photon chapters and VCM reuse; the camera subpath is never stored (tech. rep. §1). That type,
+//! the MIS sums and the tracing of a light subpath are in `subpath.rs` beside this file, shared
+//! with chapters 9 and 10; this file is the algorithm: which techniques a sample makes, and how.
 //!
 //! Transport: camera subpaths carry radiance (η² at refraction, `Mode::Radiance`), light subpaths
 //! carry importance/flux (no η², and the shading-normal correction of Veach §5.3, `Mode::Importance`).
@@ -36,16 +38,19 @@
 //! Skipped work: with `--technique s,t` only the first s light and t camera vertices are traced and
 //! only that connection made (the random streams are separate, so the paths are those of the full
 //! render); with only delta lights, emitter lookups are skipped.
+//!
+//! The book's page: `book/src/ch03-bdpt.md`. Tests: `tests/ch03_*.rs`.
 
 use crate::bsdf::{Bsdf, Mode};
+use crate::chapters::subpath::{direct_pdf, extend, is_infinite, pdf_w_to_a, trace_light_subpath, LightOrigin, MisContext, PathVertex, SubpathMis};
 use crate::film::Frame;
 use crate::geometry::{Ray, NO_PRIM};
-use crate::light::{Light, Target};
+use crate::light::Target;
 use crate::math::offset_ray_origin;
+use crate::options::{require, OptionSpec, Options};
 use crate::record::{self, Event, Join, LightEnd, Side};
 use crate::render::{for_each_pixel_splatting, Algorithm, AlgorithmEntry, Settings, Splats, DOMAIN_LIGHT};
 use crate::rng::Rng;
-use crate::sampling::{uniform_sphere_pdf, Heuristic};
 use crate::scene::{Intersection, Scene};
 use glam::Vec3;
 
@@ -53,320 +58,71 @@ pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "bdpt",
     chapter: "03-bdpt",
     summary: "bidirectional path tracing: every (s, t) technique, combined by MIS",
-    new: |scene, _| Box::new(Bdpt::new(scene)),
+    options: &[&TECHNIQUE, &UNWEIGHTED],
+    new: |scene, settings, options| {
+        let technique = parse_technique(settings, options)?;
+        Ok(Box::new(Bdpt { technique, ..Bdpt::new(scene) }))
+    },
 };
 
-// ---------------------------------------------------------------------------------------------
-// The MIS bookkeeping: pure functions of densities, shared by BDPT and VCM and replayed by the tests.
-// ---------------------------------------------------------------------------------------------
+/// `--technique S,T`: render one technique alone.
+pub const TECHNIQUE: OptionSpec = OptionSpec {
+    name: "technique",
+    value: Some("S,T"),
+    default: None,
+    help: "render one technique alone: S vertices from the light subpath, T from the camera subpath (paths of S + T − 1 segments); T ≥ 1",
+};
 
-/// The partial MIS sums a subpath carries to its last vertex (tech. rep. §4, eqs. (31)–(36)), each
-/// density already raised to the heuristic's power β. For a light vertex y_i, `d_vcm` is the ratio
-/// for the technique that would have sampled y_i from the camera side instead, `d_vc` sums the ratios
-/// of the techniques that join further back along the subpath, `d_vm` the same for merging.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct SubpathMis {
-    pub d_vcm: f32,
-    pub d_vc: f32,
-    pub d_vm: f32,
+/// `--unweighted`: with `--technique`, the technique's own estimate.
+pub const UNWEIGHTED: OptionSpec = OptionSpec {
+    name: "unweighted",
+    value: None,
+    default: None,
+    help: "with --technique: the technique's own unbiased estimate instead of its MIS-weighted share",
+};
+
+/// One bidirectional sampling technique (Veach 1997, §10.2): `s` vertices from the light subpath and
+/// `t` from the camera subpath, so paths of s + t − 1 segments. `weighted`: multiplied by its MIS
+/// weight (the technique's share of the full image) or not (its own unbiased estimate).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Technique {
+    pub s: u32,
+    pub t: u32,
+    pub weighted: bool,
 }
 
-/// The constants of the MIS scheme for one iteration.
-#[derive(Clone, Copy, Debug)]
-pub struct MisContext {
-    pub heuristic: Heuristic,
-    /// Light subpaths per iteration: the sample count of the t = 1 techniques relative to the one
-    /// camera sample per pixel of all others.
-    pub light_paths: f32,
-    /// Mis(η_VCM) with η_VCM = π r² · light_paths when merging is on, else 0 (tech. rep. (20)).
-    pub vm_weight: f32,
-    /// Mis(1/η_VCM) when connections and merging are both on, else 0.
-    pub vc_weight: f32,
-}
-
-impl MisContext {
-    /// BDPT: connections only, no merging.
-    #[must_use]
-    pub fn connections_only(heuristic: Heuristic, light_paths: f32) -> Self {
-        MisContext { heuristic, light_paths, vm_weight: 0.0, vc_weight: 0.0 }
-    }
-
-    #[inline]
-    fn m(&self, x: f32) -> f32 {
-        self.heuristic.mis(x)
-    }
-
-    /// A light subpath leaves its light (tech. rep. (31)–(33); delta lights (48)–(50)).
-    /// `direct_pdf`: the density with which light sampling picks the origin (area, or solid angle for
-    /// infinite lights, times the selection probability); `emission_pdf_w`: selection × origin ×
-    /// direction density of the emitted ray; `cos_light` at the origin (1 for infinite lights).
-    #[must_use]
-    pub fn light_start(&self, direct_pdf: f32, emission_pdf_w: f32, cos_light: f32, delta: bool) -> SubpathMis {
-        let d_vcm = self.m(direct_pdf / emission_pdf_w);
-        // A delta light cannot be hit, so no technique joins the path before its first vertex.
-        let d_vc = if delta { 0.0 } else { self.m(cos_light / emission_pdf_w) };
-        SubpathMis { d_vcm, d_vc, d_vm: d_vc * self.vc_weight }
-    }
-
-    /// A camera subpath leaves the pinhole with the ray density `camera_pdf_w` (d²/cos³θ for a pixel
-    /// of unit area) (tech. rep. (31)–(33)).
-    #[must_use]
-    pub fn camera_start(&self, camera_pdf_w: f32) -> SubpathMis {
-        SubpathMis { d_vcm: self.m(self.light_paths / camera_pdf_w), d_vc: 0.0, d_vm: 0.0 }
-    }
-
-    /// The subpath has reached its next vertex, `dist2` away (`None` for the first vertex of a path
-    /// from an infinite light, integrated in solid angle, tech. rep. §5.1), with |cos θ| = `cos` at it
-    /// to its geometric normal. Completes (31)–(33) or (34)–(36).
-    pub fn arrive(&self, m: &mut SubpathMis, dist2: Option<f32>, cos: f32) {
-        if let Some(d2) = dist2 {
-            m.d_vcm *= self.m(d2);
-        }
-        let c = self.m(cos);
-        m.d_vcm /= c;
-        m.d_vc /= c;
-        m.d_vm /= c;
-    }
-
-    /// The subpath scatters at its vertex: `pdf_w` is the density of the sampled direction and
-    /// `pdf_rev_w` of the reverse one (both including the Russian-roulette survival probability),
-    /// `cos_out` is |cos θ| of the new direction to the geometric normal.
-    pub fn scatter(&self, m: &mut SubpathMis, pdf_w: f32, pdf_rev_w: f32, cos_out: f32, delta: bool) {
-        if delta {
-            // Specular vertex (tech. rep. (53)–(55)): no technique joins here; forward and reverse
-            // "densities" are the same discrete probability.
-            m.d_vcm = 0.0;
-            let f = self.m(cos_out / pdf_w) * self.m(pdf_rev_w);
-            m.d_vc *= f;
-            m.d_vm *= f;
-        } else {
-            // (34)–(36)
-            let g = self.m(cos_out / pdf_w);
-            let rev = self.m(pdf_rev_w);
-            m.d_vc = g * (m.d_vc * rev + m.d_vcm + self.vm_weight);
-            m.d_vm = g * (m.d_vm * rev + m.d_vcm * self.vc_weight + 1.0);
-            m.d_vcm = self.m(1.0 / pdf_w);
-        }
-    }
-
-    /// s = 0: the camera subpath found an emitter whose light sampling would pick this point with
-    /// `direct_pdf` and emit toward the previous vertex with `emission_pdf_w` (tech. rep. (42), (43),
-    /// full weight (37)).
-    #[must_use]
-    pub fn weight_emitter_hit(&self, cam: &SubpathMis, direct_pdf: f32, emission_pdf_w: f32) -> f32 {
-        let w_camera = self.m(direct_pdf) * cam.d_vcm + self.m(emission_pdf_w) * cam.d_vc;
-        1.0 / (1.0 + w_camera)
-    }
-
-    /// s = 1: next-event estimation from the camera vertex (tech. rep. (44), (45), (37)).
-    /// `direct_pdf_w`: selection × solid-angle density of the light sample at the receiver;
-    /// `bsdf_pdf_w`, `bsdf_rev_pdf_w`: the camera vertex's BSDF densities toward the light and back
-    /// (with Russian roulette; `bsdf_pdf_w` = 0 for delta lights, which BSDF sampling never hits);
-    /// `cos_to_light` at the receiver, `cos_at_light` at the light.
-    #[must_use]
-    #[allow(clippy::too_many_arguments)]
-    pub fn weight_light_sample(
-        &self,
-        cam: &SubpathMis,
-        direct_pdf_w: f32,
-        emission_pdf_w: f32,
-        bsdf_pdf_w: f32,
-        bsdf_rev_pdf_w: f32,
-        cos_to_light: f32,
-        cos_at_light: f32,
-    ) -> f32 {
-        let w_light = self.m(bsdf_pdf_w / direct_pdf_w);
-        let w_camera = self.m(emission_pdf_w * cos_to_light / (direct_pdf_w * cos_at_light))
-            * (self.vm_weight + cam.d_vcm + cam.d_vc * self.m(bsdf_rev_pdf_w));
-        1.0 / (w_light + 1.0 + w_camera)
-    }
-
-    /// s ≥ 2, t ≥ 2: a light vertex joined to a camera vertex (tech. rep. (40), (41), (37)).
-    /// `cam_pdf_a`: the camera vertex's BSDF density of the light vertex, in area measure there;
-    /// `light_pdf_a`: the light vertex's of the camera vertex; the `*_rev_pdf_w` the densities back
-    /// along each subpath (all with Russian roulette).
-    #[must_use]
-    pub fn weight_connection(
-        &self,
-        light: &SubpathMis,
-        cam: &SubpathMis,
-        cam_pdf_a: f32,
-        cam_rev_pdf_w: f32,
-        light_pdf_a: f32,
-        light_rev_pdf_w: f32,
-    ) -> f32 {
-        let w_light = self.m(cam_pdf_a) * (self.vm_weight + light.d_vcm + light.d_vc * self.m(light_rev_pdf_w));
-        let w_camera = self.m(light_pdf_a) * (self.vm_weight + cam.d_vcm + cam.d_vc * self.m(cam_rev_pdf_w));
-        1.0 / (w_light + 1.0 + w_camera)
-    }
-
-    /// t = 1, s ≥ 2: a light vertex joined to the pinhole, which would generate it with `camera_pdf_a`
-    /// (tech. rep. (46), (47), (37)); `bsdf_rev_pdf_w` back along the light subpath.
-    #[must_use]
-    pub fn weight_camera_connection(&self, light: &SubpathMis, camera_pdf_a: f32, bsdf_rev_pdf_w: f32) -> f32 {
-        let w_light = self.m(camera_pdf_a / self.light_paths)
-            * (self.vm_weight + light.d_vcm + light.d_vc * self.m(bsdf_rev_pdf_w));
-        1.0 / (w_light + 1.0)
-    }
-
-    /// (s, t) = (1, 1): a point of an area light seen by the pinhole; the only other technique of such
-    /// a path is (0, 2), the camera ray hitting it.
-    #[must_use]
-    pub fn weight_light_seen(&self, camera_pdf_a: f32, direct_pdf_a: f32) -> f32 {
-        1.0 / (1.0 + self.m(camera_pdf_a / (self.light_paths * direct_pdf_a)))
-    }
-}
-
-/// The density with which light sampling picks a light's point or direction, before the selection
-/// probability: area density on area lights, solid angle for the background, 1 for delta lights.
-#[must_use]
-pub fn direct_pdf(light: &Light) -> f32 {
-    match light {
-        Light::Background { .. } => uniform_sphere_pdf(),
-        _ => light.pdf_a(),
-    }
-}
-
-/// Whether a light sits at infinity (its first vertex is integrated in solid angle).
-#[must_use]
-pub fn is_infinite(light: &Light) -> bool {
-    matches!(light, Light::Directional { .. } | Light::Background { .. })
-}
-
-/// Area density at a vertex, `dist2` away and seen at |cos| = `cos`, of a solid-angle density.
-#[must_use]
-#[inline]
-pub fn pdf_w_to_a(pdf_w: f32, dist2: f32, cos: f32) -> f32 {
-    pdf_w * cos / dist2
-}
-
-// ---------------------------------------------------------------------------------------------
-// Subpaths
-// ---------------------------------------------------------------------------------------------
-
-/// A non-specular vertex of a light subpath, as the later chapters store it. Its BSDF is not
-/// stored but made again where a connection needs it ([`PathVertex::bsdf`]): a few multiplications
-/// against 88 of its 192 bytes, which for VCM's half a million stored vertices is 45 MB.
-#[derive(Clone, Copy, Debug)]
-pub struct PathVertex {
-    pub hit: Intersection,
-    /// Throughput of the subpath up to here: f(ȳ)/p(ȳ), the flux the vertex carries.
-    pub beta: Vec3,
-    /// Segments from the light to this vertex (y_i has i).
-    pub length: u32,
-    pub mis: SubpathMis,
-}
-
-impl PathVertex {
-    /// The BSDF at the vertex, oriented for the direction the subpath arrived from: the one the
-    /// subpath was traced with. Inlined, as [`Bsdf::new`] is.
-    #[must_use]
-    #[inline(always)]
-    pub fn bsdf<'a>(&self, scene: &'a Scene) -> Option<Bsdf<'a>> {
-        Bsdf::new(&scene.materials[self.hit.material as usize], self.hit.ng, self.hit.ns, self.hit.wo)
-    }
-}
-
-/// The origin of a light subpath: kept for the (1, 1) technique, the light itself seen by the camera.
-pub struct LightOrigin {
-    pub light: usize,
-    pub pick: f32,
-    pub point: Vec3,
-    pub surface: Option<(Vec3, Vec3, u32)>,
-    pub pdf_a: f32,
-}
-
-/// Traces a light subpath of at most `max_segments` segments, calling `on_vertex` at every
-/// non-specular vertex with its BSDF (the caller stores it, connects it to the camera, …). Random
-/// numbers are drawn exactly as chapter 2 draws them. Returns the origin, or `None` if the scene
-/// emits nothing.
-pub fn trace_light_subpath<'a>(
-    scene: &'a Scene,
-    ctx: &MisContext,
-    max_segments: u32,
-    rng: &mut Rng,
-    mut on_vertex: impl FnMut(&PathVertex, &Bsdf<'a>),
-) -> Option<LightOrigin> {
-    if scene.light_distribution.is_empty() {
-        return None;
-    }
-    let (li, pick) = scene.light_distribution.sample(rng.uniform());
-    let light = &scene.lights[li];
-    let (u_pos, u_dir) = (rng.uniform2(), rng.uniform2());
-    let em = light.sample_le(u_pos, u_dir, scene.bound_centre, scene.bound_radius)?;
-    let origin = LightOrigin { light: li, pick, point: em.origin, surface: em.surface, pdf_a: em.pdf_a };
-    record::light_start(light, li, pick, &em);
-    let delta = em.delta_position || em.delta_direction;
-    let mut mis = ctx.light_start(pick * direct_pdf(light), pick * em.pdf_a * em.pdf_w, em.cos, delta);
-    let infinite = is_infinite(light);
-    let mut beta = em.weight / pick;
-    let mut ray = em.ray();
-    let mut prev = em.origin;
-    for length in 1..=max_segments {
-        let Some(hit) = scene.intersect(&ray) else { break };
-        let Some(bsdf) = Bsdf::new(&scene.materials[hit.material as usize], hit.ng, hit.ns, hit.wo) else {
-            break;
-        };
-        record::record(|| Event::Vertex { side: Side::Light, hit, delta: bsdf.is_delta() });
-        let dist2 = (length > 1 || !infinite).then(|| (hit.p - prev).length_squared());
-        ctx.arrive(&mut mis, dist2, hit.wo.dot(hit.ng).abs());
-        if !bsdf.is_delta() {
-            on_vertex(&PathVertex { hit, beta, length, mis }, &bsdf);
-        }
-        if length == max_segments {
-            break;
-        }
-        let q = bsdf.continuation();
-        if q <= 0.0 {
-            break;
-        }
-        let Some(next) = extend(ctx, &bsdf, &hit, q, Mode::Importance, rng, &mut mis, &mut beta) else { break };
-        prev = hit.p;
-        ray = next;
-    }
-    Some(origin)
-}
-
-/// One bounce of a subpath at `hit`: samples the BSDF in `mode`, plays Russian roulette with the
-/// survival probability `q` (as in chapters 1–2; it is part of both densities), and updates the MIS
-/// sums and the throughput. Returns the next ray, or `None` where the subpath ends.
-/// Inlined, so the ray is not copied out of a return slot (see [`Scene::intersect`]).
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-pub fn extend(ctx: &MisContext, bsdf: &Bsdf, hit: &Intersection, q: f32, mode: Mode, rng: &mut Rng, mis: &mut SubpathMis, beta: &mut Vec3) -> Option<Ray> {
-    let bs = bsdf.sample(rng.uniform(), rng.uniform2(), mode)?;
-    if q < 1.0 && rng.uniform() >= q {
-        return None;
-    }
-    ctx.scatter(mis, q * bs.pdf_w, q * bs.pdf_rev_w, bs.wi.dot(hit.ng).abs(), bs.delta);
-    *beta *= bs.weight / q;
-    Some(hit.spawn(bs.wi))
+/// The technique `--technique` and `--unweighted` ask for, for paths of at most
+/// `settings.max_length` segments.
+///
+/// # Errors
+/// A malformed pair, t = 0, a path too short or too long, or `--unweighted` alone.
+pub fn parse_technique(settings: &Settings, options: &Options) -> Result<Option<Technique>, String> {
+    let weighted = !options.flag(&UNWEIGHTED);
+    let Some(text) = options.value::<String>(&TECHNIQUE)? else {
+        require(weighted, || "--unweighted: give --technique S,T too (it says which technique to render unweighted)".into())?;
+        return Ok(None);
+    };
+    let bad = |why: String| format!("--technique {text}: {why}");
+    let parse = |x: &str| x.trim().parse::<u32>().ok();
+    let Some((s, t)) = text.split_once(',').and_then(|(a, b)| Some((parse(a)?, parse(b)?))) else {
+        return Err(bad("give S,T as two whole numbers, e.g. 2,2".into()));
+    };
+    require(t > 0, || bad("t = 0 would need a light subpath to hit the pinhole, which has no area: no such technique; t must be at least 1".into()))?;
+    require(u64::from(s) + u64::from(t) >= 2, || bad("a path needs at least one segment: s + t must be at least 2".into()))?;
+    let max = settings.max_length;
+    require(u64::from(s) + u64::from(t) - 1 <= u64::from(max), || bad(format!("paths of s + t − 1 = {} segments exceed --max-length {max}", u64::from(s) + u64::from(t) - 1)))?;
+    Ok(Some(Technique { s, t, weighted }))
 }
 
 // ---------------------------------------------------------------------------------------------
 // The algorithm
 // ---------------------------------------------------------------------------------------------
 
-/// Whether technique (s, t) runs under `--technique`, and MIS-weighted or not.
-fn wanted(settings: &Settings, s: u32, t: u32) -> Option<bool> {
-    match settings.technique {
-        None => Some(true),
-        Some(x) if x.s == s && x.t == t => Some(x.weighted),
-        Some(_) => None,
-    }
-}
-
-/// More techniques at a non-specular camera vertex z_j: `(hit, bsdf, mis, j, q, beta)`, with the
-/// camera subpath's MIS sums, survival probability and throughput; returns what the film receives.
-pub type ExtraTechniques<'e> = dyn FnMut(&Intersection, &Bsdf, &SubpathMis, u32, f32, Vec3) -> Vec3 + 'e;
-
 pub struct Bdpt {
     /// The scene has emitters a ray can hit (else s = 0 is not looked for).
     pub hittable_lights: bool,
-    /// The connection techniques on (the default). Off, only the `extra` techniques of the camera
-    /// subpath remain (VCM's merges: chapter 9's estimator), plus the emitters that a purely
-    /// specular camera subpath reaches, which nothing else samples (weight 1).
-    pub connections: bool,
+    /// `--technique`: only this technique, weighted or not. Default: all of them.
+    pub technique: Option<Technique>,
     /// Light subpaths traced (the default where they can contribute). Off when the scene has no
     /// diffuse or glossy surface and no area light: no light vertex could be joined, so the light
     /// half of every sample is skipped and the camera half, with its own random numbers, gives the
@@ -377,7 +133,16 @@ pub struct Bdpt {
 impl Bdpt {
     #[must_use]
     pub fn new(scene: &Scene) -> Self {
-        Bdpt { hittable_lights: scene.info.has_hittable_lights(), connections: true, light_subpaths: scene.info.light_paths_contribute() }
+        Bdpt { hittable_lights: scene.info.has_hittable_lights(), technique: None, light_subpaths: scene.info.light_paths_contribute() }
+    }
+
+    /// Whether technique (s, t) runs under `--technique`, and MIS-weighted or not.
+    fn wanted(&self, s: u32, t: u32) -> Option<bool> {
+        match self.technique {
+            None => Some(true),
+            Some(x) if x.s == s && x.t == t => Some(x.weighted),
+            Some(_) => None,
+        }
     }
 
     /// One pixel sample: the light subpath (splatting its t = 1 connections), then the camera subpath
@@ -396,14 +161,14 @@ impl Bdpt {
     ) -> Vec3 {
         light_vertices.clear();
         self.light_subpath(scene, settings, ctx, light_rng, light_vertices, splats);
-        self.camera_subpath(scene, settings, ctx, raster, cam_rng, light_vertices, &mut |_, _, _, _, _, _| Vec3::ZERO)
+        self.camera_subpath(scene, settings, ctx, raster, cam_rng, light_vertices)
     }
 
     /// The light half of a sample: traces the light subpath onto the end of `light_vertices` (its
     /// non-specular vertices) and splats its t = 1 techniques, including (1, 1).
     pub fn light_subpath(&self, scene: &Scene, settings: &Settings, ctx: &MisContext, light_rng: &mut Rng, light_vertices: &mut Vec<PathVertex>, splats: &mut Splats) {
-        let (max, only) = (settings.max_length, settings.technique);
-        let wants = |s, t| wanted(settings, s, t);
+        let (max, only) = (settings.max_length, self.technique);
+        let wants = |s, t| self.wanted(s, t);
         let weight = |w: f32, weighted: bool| if weighted { w } else { 1.0 };
         // How far the subpath must go: vertices y_0 … y_{s−1}.
         let light_segments = only.map_or(max - 1, |x| x.s.saturating_sub(1).min(max - 1));
@@ -413,9 +178,6 @@ impl Bdpt {
         if need_light_path {
             let origin = trace_light_subpath(scene, ctx, light_segments, light_rng, |v, bsdf| {
                 light_vertices.push(*v);
-                if !self.connections {
-                    return;
-                }
                 let Some(weighted) = wants(v.length + 1, 1) else { return };
                 let Some(pr) = camera.project(v.hit.p) else { return };
                 let e = bsdf.eval(pr.to_camera, Mode::Importance);
@@ -443,29 +205,17 @@ impl Bdpt {
                 }
             });
             // (1, 1): the light's own surface point seen by the pinhole.
-            if let (Some(o), Some(weighted), true) = (origin, wants(1, 1), self.connections) {
+            if let (Some(o), Some(weighted)) = (origin, wants(1, 1)) {
                 self.splat_light_seen(scene, ctx, &o, weighted, splats);
             }
         }
     }
 
     /// The camera half of a sample: the camera subpath with its s = 0, s = 1 and s ≥ 2 techniques,
-    /// joined to `light_vertices` (this sample's light subpath). At every non-specular camera vertex
-    /// `extra(hit, bsdf, mis, j, q, beta)` may add more (VCM's merges), `beta` being the camera
-    /// subpath's throughput; BDPT adds nothing.
-    #[allow(clippy::too_many_arguments)]
-    pub fn camera_subpath(
-        &self,
-        scene: &Scene,
-        settings: &Settings,
-        ctx: &MisContext,
-        raster: glam::Vec2,
-        cam_rng: &mut Rng,
-        light_vertices: &[PathVertex],
-        extra: &mut ExtraTechniques,
-    ) -> Vec3 {
-        let (max, only) = (settings.max_length, settings.technique);
-        let wants = |s, t| wanted(settings, s, t);
+    /// joined to `light_vertices` (this sample's light subpath).
+    pub fn camera_subpath(&self, scene: &Scene, settings: &Settings, ctx: &MisContext, raster: glam::Vec2, cam_rng: &mut Rng, light_vertices: &[PathVertex]) -> Vec3 {
+        let (max, only) = (settings.max_length, self.technique);
+        let wants = |s, t| self.wanted(s, t);
         let weight = |w: f32, weighted: bool| if weighted { w } else { 1.0 };
         // How far the subpath must go: vertices z_0 … z_{t−1}.
         let camera_segments = only.map_or(max, |x| x.t.saturating_sub(1).min(max));
@@ -476,34 +226,20 @@ impl Bdpt {
 
         // --- The camera subpath. ---
         let dir = camera.direction(raster);
-        let cos0 = dir.dot(camera.forward);
-        let camera_pdf_w = camera.plane_distance * camera.plane_distance / (cos0 * cos0 * cos0);
-        let mut mis = ctx.camera_start(camera_pdf_w);
+        let mut mis = ctx.camera_start(camera.pdf_w(dir));
         let mut ray = Ray::new(camera.position, dir);
         let mut beta = Vec3::ONE;
         let mut prev = camera.position;
         let mut l = Vec3::ZERO;
-        // All vertices so far specular (for `connections` off).
-        let mut specular = true;
-        // The weight of an s = 0 path with MIS weight `w`: without connections 1 for a purely
-        // specular camera subpath, 0 for any other (the `extra` techniques sample those).
-        let emitter_weight = |w: f32, specular: bool| if self.connections { w } else if specular { 1.0 } else { 0.0 };
         for j in 1..=camera_segments {
             // z_j, the camera subpath's (j+1)-th vertex: t = j + 1.
             let t = j + 1;
             let Some(hit) = scene.intersect(&ray) else {
                 // s = 0 on the background, which (unlike the MIS sums) needs no distance update.
                 if let (Some(bg), true, Some(weighted)) = (scene.background, self.hittable_lights, wants(0, t)) {
-                    let light = &scene.lights[bg as usize];
-                    let w = if j == 1 {
-                        1.0 // seen directly: no other technique can make a one-segment path to infinity
-                    } else {
-                        let pick = scene.light_pmf(bg);
-                        let (pa, pw) = light.pdf_le(Vec3::ZERO, -ray.d, scene.bound_radius);
-                        ctx.weight_emitter_hit(&mis, pick * direct_pdf(light), pick * pa * pw)
-                    };
-                    let w = weight(emitter_weight(w, specular), weighted);
-                    let value = beta * light.emitted(Vec3::ZERO, ray.d) * w;
+                    let (le, w) = background_seen(scene, ctx, &mis, ray.d, j);
+                    let w = weight(w, weighted);
+                    let value = beta * le * w;
                     l += value;
                     record::background_hit(scene, bg, prev, ray.d, t, w, value);
                 }
@@ -514,30 +250,21 @@ impl Bdpt {
             ctx.arrive(&mut mis, Some((hit.p - prev).length_squared()), cos_in);
             // s = 0: the vertex is on an emitter.
             if self.hittable_lights {
-                if let (Some(li), Some(weighted)) = (hit.light(), wants(0, t)) {
-                    let light = &scene.lights[li as usize];
-                    let le = light.emitted(hit.ng, hit.wo);
-                    if le.max_element() > 0.0 {
-                        let pick = scene.light_pmf(li);
-                        let (pa, pw) = light.pdf_le(hit.ng, hit.wo, scene.bound_radius);
-                        let w = ctx.weight_emitter_hit(&mis, pick * direct_pdf(light), pick * pa * pw);
-                        let w = weight(emitter_weight(w, specular), weighted);
-                        l += beta * le * w;
-                        record::emitter_hit(scene, li, &hit, t, w, beta * le * w);
-                    }
+                if let (Some((li, le, w)), Some(weighted)) = (emitter_seen(scene, ctx, &mis, &hit), wants(0, t)) {
+                    let w = weight(w, weighted);
+                    l += beta * le * w;
+                    record::emitter_hit(scene, li, &hit, t, w, beta * le * w);
                 }
             }
             if j == max {
                 break;
             }
-            let Some(bsdf) = Bsdf::new(&scene.materials[hit.material as usize], hit.ng, hit.ns, hit.wo) else {
-                break;
-            };
+            let Some(bsdf) = scene.bsdf(&hit) else { break };
             let q = bsdf.continuation();
             if q <= 0.0 {
                 break;
             }
-            if !bsdf.is_delta() && self.connections {
+            if !bsdf.is_delta() {
                 // s = 1: next-event estimation, a path of j + 1 segments. The random numbers are drawn
                 // whether or not the technique is wanted, so the subpath stays the same.
                 if !scene.light_distribution.is_empty() {
@@ -565,10 +292,6 @@ impl Bdpt {
                     }
                 }
             }
-            if !bsdf.is_delta() {
-                l += extra(&hit, &bsdf, &mis, j, q, beta);
-                specular = false;
-            }
             if j == camera_segments {
                 break; // `--technique`: z_{t−1} reached
             }
@@ -580,7 +303,7 @@ impl Bdpt {
     }
 
     /// (1, 1): the light subpath's origin on an area light, seen by the pinhole.
-    fn splat_light_seen(&self, scene: &Scene, ctx: &MisContext, o: &LightOrigin, weighted: bool, splats: &mut Splats) {
+    pub fn splat_light_seen(&self, scene: &Scene, ctx: &MisContext, o: &LightOrigin, weighted: bool, splats: &mut Splats) {
         let Some((err, n, prim)) = o.surface else { return };
         let Some(pr) = scene.camera.project(o.point) else { return };
         let cos_l = n.dot(pr.to_camera);
@@ -611,9 +334,10 @@ impl Bdpt {
     }
 
     /// s = 1 at camera vertex `hit` (MIS sums `mis`, BSDF `bsdf`, survival `q`): light `li`, chosen
-    /// with probability `pick`, sampled with `u`.
+    /// with probability `pick`, sampled with `u`. Returns the value (before the camera subpath's
+    /// throughput), its MIS weight and, for the recorder, the point on the light.
     #[allow(clippy::too_many_arguments)]
-    fn light_sample(&self, scene: &Scene, ctx: &MisContext, mis: &SubpathMis, hit: &Intersection, bsdf: &Bsdf, q: f32, li: usize, pick: f32, u: glam::Vec2, weighted: bool) -> (Vec3, f32, Option<LightEnd>) {
+    pub fn light_sample(&self, scene: &Scene, ctx: &MisContext, mis: &SubpathMis, hit: &Intersection, bsdf: &Bsdf, q: f32, li: usize, pick: f32, u: glam::Vec2, weighted: bool) -> (Vec3, f32, Option<LightEnd>) {
         let light = &scene.lights[li];
         let Some(ls) = light.sample_li(hit.p, u) else { return (Vec3::ZERO, 0.0, None) };
         let e = bsdf.eval(ls.wi, Mode::Radiance);
@@ -645,7 +369,7 @@ impl Bdpt {
     /// s ≥ 2: light vertex `y` joined to camera vertex `hit` (BSDF `bsdf`, survival `q`): the value
     /// and its MIS weight.
     #[allow(clippy::too_many_arguments)]
-    fn connect(&self, scene: &Scene, ctx: &MisContext, y: &PathVertex, mis: &SubpathMis, hit: &Intersection, bsdf: &Bsdf, q: f32, weighted: bool) -> (Vec3, f32) {
+    pub fn connect(&self, scene: &Scene, ctx: &MisContext, y: &PathVertex, mis: &SubpathMis, hit: &Intersection, bsdf: &Bsdf, q: f32, weighted: bool) -> (Vec3, f32) {
         let v = y.hit.p - hit.p;
         let d2 = v.length_squared();
         if !(d2 > 0.0) {
@@ -675,6 +399,39 @@ impl Bdpt {
     }
 }
 
+/// s = 0 on the background: the camera subpath z_0 … z_{j−1} left the scene in direction `d`.
+/// Returns the radiance there and the technique's MIS weight (tech. rep. (42), (43), (37)).
+#[must_use]
+pub fn background_seen(scene: &Scene, ctx: &MisContext, mis: &SubpathMis, d: Vec3, j: u32) -> (Vec3, f32) {
+    let Some(bg) = scene.background else { return (Vec3::ZERO, 0.0) };
+    let light = &scene.lights[bg as usize];
+    let w = if j == 1 {
+        1.0 // seen directly: no other technique can make a one-segment path to infinity
+    } else {
+        // Unlike the MIS sums, the background needs no distance update.
+        let pick = scene.light_pmf(bg);
+        let (pa, pw) = light.pdf_le(Vec3::ZERO, -d, scene.bound_radius);
+        ctx.weight_emitter_hit(mis, pick * direct_pdf(light), pick * pa * pw)
+    };
+    (light.emitted(Vec3::ZERO, d), w)
+}
+
+/// s = 0 on an emitter: the camera vertex `hit` lies on light `li`, which emits `le` toward the
+/// previous vertex. Returns (li, le, the technique's MIS weight), or `None` if it emits nothing
+/// that way (tech. rep. (42), (43), (37)).
+#[must_use]
+pub fn emitter_seen(scene: &Scene, ctx: &MisContext, mis: &SubpathMis, hit: &Intersection) -> Option<(u32, Vec3, f32)> {
+    let li = hit.light()?;
+    let light = &scene.lights[li as usize];
+    let le = light.emitted(hit.ng, hit.wo);
+    if !(le.max_element() > 0.0) {
+        return None;
+    }
+    let pick = scene.light_pmf(li);
+    let (pa, pw) = light.pdf_le(hit.ng, hit.wo, scene.bound_radius);
+    Some((li, le, ctx.weight_emitter_hit(mis, pick * direct_pdf(light), pick * pa * pw)))
+}
+
 impl Algorithm for Bdpt {
     fn iteration(&self, scene: &Scene, settings: &Settings, iteration: u32, frame: &mut Frame) {
         let pixels = (frame.width * frame.height) as u64;
@@ -688,7 +445,7 @@ impl Algorithm for Bdpt {
         });
     }
 
-    fn notes(&self) -> Vec<String> {
+    fn skipped(&self) -> Vec<String> {
         let mut notes = Vec::new();
         if !self.hittable_lights {
             notes.push("skipped emitter lookups (s = 0): the scene has only delta lights".into());
@@ -697,9 +454,5 @@ impl Algorithm for Bdpt {
             notes.push("skipped light subpaths: no diffuse or glossy surface and no area light, so no light vertex can be joined (only s = 0 samples paths here)".into());
         }
         notes
-    }
-
-    fn splits_techniques(&self) -> bool {
-        true
     }
 }

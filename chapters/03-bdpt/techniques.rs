@@ -5,11 +5,11 @@
 //! p_{s,t} of each straight from its definition, the product of the vertex densities in the area
 //! measure (Veach 1997, §10.2, eq. 10.6), and from them the MIS weights (eq. 10.9). It does not use
 //! the running sums with which `bdpt.rs` computes the same weights without revisiting the vertices,
-//! so it checks them: `tests/bdpt_mis.rs` compares the two on random paths, `tests/record.rs` on
+//! so it checks them: `tests/ch03_mis.rs` compares the two on random paths, `tests/engine_record.rs` on
 //! the paths the renderer recorded, and `cesta diagram --kind techniques` draws the weights.
 
 use crate::bsdf::{Bsdf, Mode};
-use crate::chapters::bdpt::{direct_pdf, is_infinite};
+use crate::chapters::subpath::{direct_pdf, is_infinite};
 use crate::light::Light;
 use crate::record::{Event, LightEnd as LightEndRecord, Side};
 use crate::sampling::Heuristic;
@@ -141,8 +141,7 @@ impl PathDensities<'_> {
     #[must_use]
     pub fn camera_pdf_w(&self, to: usize) -> f32 {
         let cam = &self.scene.camera;
-        let c = self.dir(self.k(), to).dot(cam.forward);
-        cam.plane_distance * cam.plane_distance / (c * c * c)
+        cam.pdf_w(self.dir(self.k(), to))
     }
     /// Emission densities (origin × direction, with the selection probability) toward x_1.
     #[must_use]

@@ -39,7 +39,9 @@ use crate::chapters::kdtree::KdTree;
 use crate::chapters::photons::{trace_map, MapKind, Photon, PhotonMap, PhotonSettings};
 use crate::film::Frame;
 use crate::geometry::Ray;
-use crate::render::{for_each_pixel_splatting, Algorithm, AlgorithmEntry, PhotonOptions, Settings};
+use crate::options::{require, OptionSpec, Options};
+use crate::render::{for_each_pixel_splatting, Algorithm, AlgorithmEntry, Settings};
+use crate::rng::Rng;
 use crate::scene::{Intersection, Scene};
 use glam::Vec3;
 use std::f32::consts::PI;
@@ -48,8 +50,58 @@ pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "pm-direct",
     chapter: "06-radiance-estimate",
     summary: "photon map, direct visualisation of the radiance estimate",
-    new: |_, _| Box::new(DirectVisualisation),
+    options: &[&PHOTONS, &CAUSTIC_PHOTONS, &K, &MAX_RADIUS, &CONE, &CAUSTIC_MAP],
+    new: |_, _, options| Ok(Box::new(DirectVisualisation { photons: PhotonMapOptions::parse(options)?, show_caustic_map: options.flag(&CAUSTIC_MAP) })),
 };
+
+/// `--photons N`: photons stored in the global map per iteration (the lecture: 10⁵–10⁷).
+pub const PHOTONS: OptionSpec = OptionSpec { name: "photons", value: Some("N"), default: Some("200000"), help: "photons stored in the global map per iteration" };
+/// `--caustic-photons N`: photons stored in the caustic map per iteration.
+pub const CAUSTIC_PHOTONS: OptionSpec = OptionSpec { name: "caustic-photons", value: Some("N"), default: Some("50000"), help: "photons stored in the caustic map per iteration (none are traced without specular surfaces)" };
+/// `--k N`: photons per radiance estimate (the k nearest).
+pub const K: OptionSpec = OptionSpec { name: "k", value: Some("N"), default: Some("50"), help: "photons per radiance estimate (the k nearest)" };
+/// `--max-radius F`: the largest search radius, as a fraction of the scene's bounding-sphere radius.
+pub const MAX_RADIUS: OptionSpec = OptionSpec { name: "max-radius", value: Some("F"), default: Some("0.1"), help: "largest search radius, as a fraction of the scene's bounding-sphere radius" };
+/// `--cone K`: Jensen's cone filter with constant k_f ≥ 1 (off unless given).
+pub const CONE: OptionSpec = OptionSpec { name: "cone", value: Some("K"), default: None, help: "the cone filter with constant K ≥ 1 instead of the plain estimate" };
+/// `--caustic-map`: show the caustic map instead of the global one.
+pub const CAUSTIC_MAP: OptionSpec = OptionSpec { name: "caustic-map", value: None, default: None, help: "pm-direct: show the caustic map instead of the global one" };
+
+/// Fewer photons than this within the maximum radius give no estimate (the lecture's 5).
+pub const MIN_PHOTONS: usize = 5;
+
+/// The photon maps' options shared by chapters 6 and 7.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PhotonMapOptions {
+    /// Photons stored in the global map per iteration.
+    pub global: u64,
+    /// Photons stored in the caustic map per iteration.
+    pub caustic: u64,
+    /// Photons per radiance estimate (k nearest).
+    pub k: usize,
+    /// Largest search radius, as a fraction of the scene's bounding-sphere radius.
+    pub max_radius: f32,
+    /// Cone filter constant k_f ≥ 1 (Jensen 2001, §7.2.1), or `None` for the plain estimate.
+    pub cone: Option<f32>,
+}
+
+impl PhotonMapOptions {
+    /// Reads `--photons`, `--caustic-photons`, `--k`, `--max-radius` and `--cone`.
+    ///
+    /// # Errors
+    /// A value that does not parse or cannot work, named with its option.
+    pub fn parse(o: &Options) -> Result<Self, String> {
+        let k: usize = o.get(&K)?;
+        require(k >= 1, || format!("--k {k}: give at least 1 photon per estimate"))?;
+        let max_radius: f32 = o.get(&MAX_RADIUS)?;
+        require(max_radius > 0.0 && max_radius.is_finite(), || format!("--max-radius {max_radius}: give a positive fraction of the scene's radius"))?;
+        let cone: Option<f32> = o.value(&CONE)?;
+        if let Some(c) = cone {
+            require(c >= 1.0 && c.is_finite(), || format!("--cone {c}: the cone filter's constant must be at least 1"))?;
+        }
+        Ok(PhotonMapOptions { global: o.get(&PHOTONS)?, caustic: o.get(&CAUSTIC_PHOTONS)?, k, max_radius, cone })
+    }
+}
 
 /// A photon map ready for queries: the kd-tree and the flux scale (1 / photons emitted).
 pub struct SearchMap {
@@ -79,9 +131,9 @@ pub struct EstimateOptions {
 impl EstimateOptions {
     /// From the command-line options; the radius is relative to the scene's bounding sphere.
     #[must_use]
-    pub fn from(scene: &Scene, o: &PhotonOptions, max_photon_segments: u32) -> Self {
+    pub fn from(scene: &Scene, o: &PhotonMapOptions, max_photon_segments: u32) -> Self {
         let r = o.max_radius * scene.bound_radius;
-        EstimateOptions { k: o.k, min_photons: o.min_photons, max_r2: r * r, cone: o.cone, max_photon_segments }
+        EstimateOptions { k: o.k, min_photons: MIN_PHOTONS, max_r2: r * r, cone: o.cone, max_photon_segments }
     }
 }
 
@@ -89,7 +141,7 @@ impl EstimateOptions {
 /// ω_o = `hit.wo`). `scratch` is reused memory for the k nearest.
 pub fn radiance_estimate<'m>(map: &'m SearchMap, hit: &Intersection, bsdf: &Bsdf, o: &EstimateOptions, scratch: &mut Vec<(f32, &'m Photon)>) -> Vec3 {
     // The side of the surface the estimate is for: that of ω_o.
-    let n = if hit.wo.dot(hit.ng) >= 0.0 { hit.ng } else { -hit.ng };
+    let n = hit.facing_normal();
     let ns = bsdf.shading_normal();
     estimate_with(map, hit.p, n, o, scratch, |wi| {
         // eval gives f · |cos θ_i|; the estimate wants f alone (the flux already counts the cosine).
@@ -128,54 +180,77 @@ pub fn estimate_with<'m>(map: &'m SearchMap, x: Vec3, n: Vec3, o: &EstimateOptio
     sum * (map.scale / area)
 }
 
+/// The end of a path followed through mirrors and glass: the first non-specular vertex.
+pub struct SpecularEnd<'s> {
+    pub hit: Intersection,
+    pub bsdf: Bsdf<'s>,
+    /// The throughput of the specular bounces on the way.
+    pub beta: Vec3,
+    /// The segment that reached `hit` (counted as the ray's own was, see [`follow_specular`]).
+    pub segments: u32,
+}
+
+/// Follows `ray`, the path's segment `first`, through mirrors and glass (sampling each delta
+/// BSDF) to the first non-specular surface, within `max` segments. Adds to `emitted`, if given,
+/// what the path sees of the lights on the way (the background, emitters), times the
+/// throughput. Returns `None` where the path ends first: it leaves the scene, is absorbed, or runs
+/// out of segments. Chapters 6–8 all start their photon-map lookups so.
+pub fn follow_specular<'s>(scene: &'s Scene, mut ray: Ray, first: u32, max: u32, rng: &mut Rng, mut emitted: Option<&mut Vec3>) -> Option<SpecularEnd<'s>> {
+    let mut beta = Vec3::ONE;
+    for segments in first..=max {
+        let Some(hit) = scene.intersect(&ray) else {
+            if let (Some(bg), Some(e)) = (scene.background, emitted.as_deref_mut()) {
+                *e += beta * scene.lights[bg as usize].emitted(Vec3::ZERO, ray.d);
+            }
+            return None;
+        };
+        if let (Some(li), Some(e)) = (hit.light(), emitted.as_deref_mut()) {
+            *e += beta * scene.lights[li as usize].emitted(hit.ng, hit.wo);
+        }
+        let bsdf = scene.bsdf(&hit)?;
+        if !bsdf.is_delta() {
+            return Some(SpecularEnd { hit, bsdf, beta, segments });
+        }
+        let bs = bsdf.sample(rng.uniform(), rng.uniform2(), Mode::Radiance)?;
+        beta *= bs.weight;
+        ray = hit.spawn(bs.wi);
+    }
+    None
+}
+
 /// The map to show for one iteration: the global one, or with `--caustic-map` the caustic one.
 #[must_use]
-pub fn visualised_map(scene: &Scene, settings: &Settings, iteration: u32) -> SearchMap {
-    let o = &settings.photons;
+pub fn visualised_map(scene: &Scene, settings: &Settings, o: &PhotonMapOptions, show_caustic_map: bool, iteration: u32) -> SearchMap {
     let s = PhotonSettings { global: o.global, caustic: o.caustic, max_length: settings.max_length.saturating_sub(1), seed: settings.seed, iteration };
-    let (kind, count) = if o.show_caustic_map { (MapKind::Caustic, o.caustic) } else { (MapKind::Global, o.global) };
+    let (kind, count) = if show_caustic_map { (MapKind::Caustic, o.caustic) } else { (MapKind::Global, o.global) };
     SearchMap::new(trace_map(scene, &s, kind, count))
 }
 
-/// Direct visualisation of the global map.
-pub struct DirectVisualisation;
+/// Direct visualisation of the global map (or the caustic map).
+pub struct DirectVisualisation {
+    pub photons: PhotonMapOptions,
+    /// `--caustic-map`: the caustic map instead of the global one.
+    pub show_caustic_map: bool,
+}
 
 impl DirectVisualisation {
     /// Follows `ray` through specular surfaces to the first non-specular one and estimates there.
-    fn radiance<'m>(scene: &Scene, settings: &Settings, map: &'m SearchMap, mut ray: Ray, rng: &mut crate::rng::Rng, scratch: &mut Vec<(f32, &'m Photon)>) -> Vec3 {
-        let mut beta = Vec3::ONE;
-        for segments in 1..=settings.max_length {
-            let Some(hit) = scene.intersect(&ray) else {
-                if let Some(bg) = scene.background {
-                    return beta * scene.lights[bg as usize].emitted(Vec3::ZERO, ray.d);
-                }
-                return Vec3::ZERO;
-            };
-            let mut l = Vec3::ZERO;
-            if let Some(li) = hit.light() {
-                l += beta * scene.lights[li as usize].emitted(hit.ng, hit.wo);
-            }
-            let Some(bsdf) = Bsdf::new(&scene.materials[hit.material as usize], hit.ng, hit.ns, hit.wo) else { return l };
-            if !bsdf.is_delta() {
-                let o = EstimateOptions::from(scene, &settings.photons, settings.max_length - segments);
-                return l + beta * radiance_estimate(map, &hit, &bsdf, &o, scratch);
-            }
-            let Some(bs) = bsdf.sample(rng.uniform(), rng.uniform2(), Mode::Radiance) else { return l };
-            beta *= bs.weight;
-            ray = hit.spawn(bs.wi);
-        }
-        Vec3::ZERO
+    fn radiance<'m>(&self, scene: &Scene, settings: &Settings, map: &'m SearchMap, ray: Ray, rng: &mut Rng, scratch: &mut Vec<(f32, &'m Photon)>) -> Vec3 {
+        let mut l = Vec3::ZERO;
+        let Some(end) = follow_specular(scene, ray, 1, settings.max_length, rng, Some(&mut l)) else { return l };
+        let o = EstimateOptions::from(scene, &self.photons, settings.max_length - end.segments);
+        l + end.beta * radiance_estimate(map, &end.hit, &end.bsdf, &o, scratch)
     }
 }
 
 impl Algorithm for DirectVisualisation {
     fn iteration(&self, scene: &Scene, settings: &Settings, iteration: u32, frame: &mut Frame) {
-        let map = visualised_map(scene, settings, iteration);
+        let map = visualised_map(scene, settings, &self.photons, self.show_caustic_map, iteration);
         let camera = &scene.camera;
-        let init = || Vec::with_capacity(settings.photons.k);
+        let init = || Vec::with_capacity(self.photons.k);
         for_each_pixel_splatting(settings, iteration, frame, init, |px, rng, _, scratch| {
             let raster = px.as_vec2() + rng.uniform2();
-            Self::radiance(scene, settings, &map, camera.ray(raster), rng, scratch)
+            self.radiance(scene, settings, &map, camera.ray(raster), rng, scratch)
         });
     }
 

@@ -34,11 +34,12 @@
 //! ```
 
 use crate::bsdf::{Bsdf, Mode, Model};
-use crate::chapters::estimate::{estimate_with, radiance_estimate, EstimateOptions, SearchMap};
+use crate::chapters::estimate::{estimate_with, follow_specular, radiance_estimate, EstimateOptions, PhotonMapOptions, SearchMap, CAUSTIC_PHOTONS, CONE, K, MAX_RADIUS, PHOTONS};
 use crate::chapters::kdtree::KdTree;
 use crate::chapters::photons::{trace_photon_maps, Photon, PhotonSettings};
 use crate::film::Frame;
 use crate::geometry::Ray;
+use crate::options::{OptionSpec, Options};
 use crate::render::{for_each_pixel_splatting, Algorithm, AlgorithmEntry, Settings};
 use crate::rng::Rng;
 use crate::scene::{Intersection, Scene};
@@ -50,12 +51,24 @@ pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "pm",
     chapter: "07-final-gathering",
     summary: "photon mapping: direct light, caustic map, final gathering on the global map",
-    new: |scene, _| Box::new(PhotonMapping { caustics: scene.info.specular }),
+    options: &[&PHOTONS, &CAUSTIC_PHOTONS, &K, &MAX_RADIUS, &CONE, &GATHER_RAYS, &PRECOMPUTE],
+    new: |scene, _, options| Ok(Box::new(PhotonMapping::with_options(scene, options)?)),
 };
+
+/// `--gather-rays N`: final-gathering rays per camera vertex (the lecture: 500–5000 in production;
+/// 64 here, where every pixel is sampled again each iteration).
+pub const GATHER_RAYS: OptionSpec = OptionSpec { name: "gather-rays", value: Some("N"), default: Some("64"), help: "final-gathering rays per camera vertex" };
+/// `--precompute`: precomputed radiance at photon positions for the gather rays (Christensen 1999).
+pub const PRECOMPUTE: OptionSpec = OptionSpec { name: "precompute", value: None, default: None, help: "precomputed radiance at photon positions for the gather rays (faster, diffuse only)" };
 
 pub struct PhotonMapping {
     /// Whether the scene has a caustic map at all.
     caustics: bool,
+    pub photons: PhotonMapOptions,
+    /// Final-gathering rays per camera vertex.
+    pub gather_rays: u32,
+    /// Precompute radiance at photon positions for the gather rays.
+    pub precompute: bool,
 }
 
 /// The maps of one iteration.
@@ -77,21 +90,20 @@ fn diffuse_albedo(m: &Model) -> Vec3 {
 
 impl Maps {
     #[must_use]
-    pub fn trace(scene: &Scene, settings: &Settings, iteration: u32) -> Self {
-        let o = &settings.photons;
+    pub fn trace(scene: &Scene, settings: &Settings, o: &PhotonMapOptions, precompute: bool, iteration: u32) -> Self {
         // A photon needs at least one camera segment to be seen.
         let s = PhotonSettings { global: o.global, caustic: o.caustic, max_length: settings.max_length.saturating_sub(1), seed: settings.seed, iteration };
         let (g, c) = trace_photon_maps(scene, &s);
         let global = SearchMap::new(g);
         let caustic = SearchMap::new(c);
-        let precomputed = o.precompute.then(|| precompute(scene, settings, &global));
+        let precomputed = precompute.then(|| precompute_radiance(scene, o, &global));
         Maps { global, caustic, precomputed }
     }
 }
 
 /// Christensen's precomputation: diffuse radiance at every fourth photon of the global map.
-fn precompute(scene: &Scene, settings: &Settings, global: &SearchMap) -> KdTree {
-    let o = EstimateOptions::from(scene, &settings.photons, u32::MAX);
+fn precompute_radiance(scene: &Scene, photons: &PhotonMapOptions, global: &SearchMap) -> KdTree {
+    let o = EstimateOptions::from(scene, photons, u32::MAX);
     let eps = 1e-3 * scene.bound_radius;
     let points: Vec<Photon> = global
         .tree
@@ -114,34 +126,22 @@ fn precompute(scene: &Scene, settings: &Settings, global: &SearchMap) -> KdTree 
 }
 
 impl PhotonMapping {
-    /// Radiance arriving along `ray` (a camera ray, or one following specular bounces).
-    #[allow(clippy::too_many_arguments)]
-    fn radiance<'m>(&self, scene: &Scene, settings: &Settings, maps: &'m Maps, mut ray: Ray, rng: &mut Rng, scratch: &mut Vec<(f32, &'m Photon)>) -> Vec3 {
-        let mut beta = Vec3::ONE;
+    /// Final gathering for `scene` with `options`.
+    ///
+    /// # Errors
+    /// An option that does not parse or cannot work, named.
+    pub fn with_options(scene: &Scene, options: &Options) -> Result<Self, String> {
+        Ok(PhotonMapping { caustics: scene.info.specular, photons: PhotonMapOptions::parse(options)?, gather_rays: options.get(&GATHER_RAYS)?, precompute: options.flag(&PRECOMPUTE) })
+    }
+
+    /// Radiance arriving along `ray` (a camera ray): the lights seen directly or through mirrors and
+    /// glass (ideal specular reflection or refraction, recursion along one sampled branch), then the
+    /// three non-specular parts at the first diffuse or glossy surface.
+    fn radiance<'m>(&self, scene: &Scene, settings: &Settings, maps: &'m Maps, ray: Ray, rng: &mut Rng, scratch: &mut Vec<(f32, &'m Photon)>) -> Vec3 {
         let mut l = Vec3::ZERO;
-        for segments in 1..=settings.max_length {
-            let Some(hit) = scene.intersect(&ray) else {
-                if let Some(bg) = scene.background {
-                    l += beta * scene.lights[bg as usize].emitted(Vec3::ZERO, ray.d);
-                }
-                return l;
-            };
-            // A light seen directly or through mirrors and glass.
-            if let Some(li) = hit.light() {
-                l += beta * scene.lights[li as usize].emitted(hit.ng, hit.wo);
-            }
-            let Some(bsdf) = Bsdf::new(&scene.materials[hit.material as usize], hit.ng, hit.ns, hit.wo) else { return l };
-            if bsdf.is_delta() {
-                // Ideal specular reflection or refraction: recursion along one sampled branch.
-                let Some(bs) = bsdf.sample(rng.uniform(), rng.uniform2(), Mode::Radiance) else { return l };
-                beta *= bs.weight;
-                ray = hit.spawn(bs.wi);
-                continue;
-            }
-            if segments < settings.max_length {
-                l += beta * self.shade(scene, settings, maps, &hit, &bsdf, segments, rng, scratch);
-            }
-            return l;
+        let Some(end) = follow_specular(scene, ray, 1, settings.max_length, rng, Some(&mut l)) else { return l };
+        if end.segments < settings.max_length {
+            l += end.beta * self.shade(scene, settings, maps, &end.hit, &end.bsdf, end.segments, rng, scratch);
         }
         l
     }
@@ -162,11 +162,11 @@ impl PhotonMapping {
         }
         // Caustics: photons of the caustic map, one segment shorter than the room left.
         if self.caustics {
-            let o = EstimateOptions::from(scene, &settings.photons, settings.max_length - segments);
+            let o = EstimateOptions::from(scene, &self.photons, settings.max_length - segments);
             l += radiance_estimate(&maps.caustic, hit, bsdf, &o, scratch);
         }
         // Indirect diffuse: final gathering on the global map.
-        let g = settings.photons.gather_rays;
+        let g = self.gather_rays;
         if g > 0 && segments + 1 < settings.max_length {
             let mut sum = Vec3::ZERO;
             for _ in 0..g {
@@ -181,33 +181,21 @@ impl PhotonMapping {
     /// What a gather ray brings back: the global map's estimate at the first non-specular surface it
     /// meets (through mirrors and glass), no emission.
     #[allow(clippy::too_many_arguments)]
-    fn gather<'m>(&self, scene: &Scene, settings: &Settings, maps: &'m Maps, mut ray: Ray, mut segments: u32, rng: &mut Rng, scratch: &mut Vec<(f32, &'m Photon)>) -> Vec3 {
-        let mut beta = Vec3::ONE;
-        while segments <= settings.max_length {
-            let Some(hit) = scene.intersect(&ray) else { return Vec3::ZERO };
-            let Some(bsdf) = Bsdf::new(&scene.materials[hit.material as usize], hit.ng, hit.ns, hit.wo) else { return Vec3::ZERO };
-            if bsdf.is_delta() {
-                let Some(bs) = bsdf.sample(rng.uniform(), rng.uniform2(), Mode::Radiance) else { return Vec3::ZERO };
-                beta *= bs.weight;
-                ray = hit.spawn(bs.wi);
-                segments += 1;
-                continue;
+    fn gather<'m>(&self, scene: &Scene, settings: &Settings, maps: &'m Maps, ray: Ray, segments: u32, rng: &mut Rng, scratch: &mut Vec<(f32, &'m Photon)>) -> Vec3 {
+        let Some(end) = follow_specular(scene, ray, segments, settings.max_length, rng, None) else { return Vec3::ZERO };
+        if let Some(pre) = &maps.precomputed {
+            if let Some(v) = lookup_precomputed(pre, &end.hit, scene.bound_radius * self.photons.max_radius, scratch) {
+                return end.beta * v;
             }
-            if let Some(pre) = &maps.precomputed {
-                if let Some(v) = lookup_precomputed(pre, &hit, scene.bound_radius * settings.photons.max_radius, scratch) {
-                    return beta * v;
-                }
-            }
-            let o = EstimateOptions::from(scene, &settings.photons, settings.max_length - segments);
-            return beta * radiance_estimate(&maps.global, &hit, &bsdf, &o, scratch);
         }
-        Vec3::ZERO
+        let o = EstimateOptions::from(scene, &self.photons, settings.max_length - end.segments);
+        end.beta * radiance_estimate(&maps.global, &end.hit, &end.bsdf, &o, scratch)
     }
 }
 
 /// The precomputed radiance nearest to `hit` with a similar normal (cos > 0.9), within `radius`.
 fn lookup_precomputed<'m>(pre: &'m KdTree, hit: &Intersection, radius: f32, scratch: &mut Vec<(f32, &'m Photon)>) -> Option<Vec3> {
-    let n = if hit.wo.dot(hit.ng) >= 0.0 { hit.ng } else { -hit.ng };
+    let n = hit.facing_normal();
     pre.nearest(hit.p, 8, radius * radius, scratch);
     scratch
         .iter()
@@ -218,20 +206,24 @@ fn lookup_precomputed<'m>(pre: &'m KdTree, hit: &Intersection, radius: f32, scra
 
 impl Algorithm for PhotonMapping {
     fn iteration(&self, scene: &Scene, settings: &Settings, iteration: u32, frame: &mut Frame) {
-        let maps = Maps::trace(scene, settings, iteration);
+        let maps = Maps::trace(scene, settings, &self.photons, self.precompute, iteration);
         let camera = &scene.camera;
-        let init = || Vec::with_capacity(settings.photons.k);
+        let init = || Vec::with_capacity(self.photons.k);
         for_each_pixel_splatting(settings, iteration, frame, init, |px, rng, _, scratch| {
             let raster = px.as_vec2() + rng.uniform2();
             self.radiance(scene, settings, &maps, camera.ray(raster), rng, scratch)
         });
     }
 
-    fn notes(&self) -> Vec<String> {
-        let mut v = vec!["photon mapping is consistent, not unbiased: the estimates blur over their radius".to_string()];
-        if !self.caustics {
-            v.push("no specular surfaces: no caustic map traced".into());
+    fn skipped(&self) -> Vec<String> {
+        if self.caustics {
+            Vec::new()
+        } else {
+            vec!["skipped the caustic map: no specular surfaces, so no L S+ D paths".into()]
         }
-        v
+    }
+
+    fn notes(&self) -> Vec<String> {
+        vec!["photon mapping is consistent, not unbiased: the estimates blur over their radius".into()]
     }
 }

@@ -38,10 +38,13 @@
 //! cargo run --release -- render scenes/pool-caustic.toml --algo ppm --spp 64 --photons 500000 --out pool-ppm.png
 //! ```
 
-use crate::bsdf::{Bsdf, Mode};
-use crate::chapters::kdtree::{HashGrid, KdTree};
+use crate::bsdf::Mode;
+use crate::chapters::estimate::{follow_specular, MAX_RADIUS, PHOTONS};
+use crate::chapters::kdtree::KdTree;
+use crate::hashgrid::HashGrid;
 use crate::chapters::photons::{trace_map, trace_paths, MapKind, Photon, PhotonSettings};
 use crate::film::Frame;
+use crate::options::{require, OptionSpec, Options};
 use crate::render::{Algorithm, AlgorithmEntry, Settings, DOMAIN_CAMERA};
 use crate::rng::Rng;
 use crate::scene::{Intersection, Scene};
@@ -54,8 +57,17 @@ pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "ppm",
     chapter: "08-progressive-photon-mapping",
     summary: "progressive photon mapping: measurement points, photon passes, shrinking radii",
-    new: |_, _| Box::new(ProgressivePhotonMapping::new()),
+    options: &[&PHOTONS, &LIGHT_PATHS, &MAX_RADIUS, &KD_TREE],
+    new: |_, _, options| Ok(Box::new(ProgressivePhotonMapping::with_options(options)?)),
 };
+
+/// `--light-paths N`: exactly N photon paths per pass, instead of passes that store `--photons`
+/// (SmallVCM's way, for the side-by-side benchmark).
+pub const LIGHT_PATHS: OptionSpec = OptionSpec { name: "light-paths", value: Some("N"), default: None, help: "ppm: photon paths traced per pass (instead of --photons stored)" };
+
+/// `--kd-tree`: search the photons (or, in chapters 9–10, the light vertices) with chapter 5's
+/// kd-tree instead of the (faster) hash grid.
+pub const KD_TREE: OptionSpec = OptionSpec { name: "kd-tree", value: None, default: None, help: "search the photons or light vertices with chapter 5's kd-tree instead of the (faster) hash grid" };
 
 /// The fraction of new photons kept per pass (Hachisuka et al. 2008 use 0.7; 2/3 is common).
 pub const ALPHA: f32 = 2.0 / 3.0;
@@ -99,7 +111,7 @@ pub fn update(p: &mut MeasurementPoint, m: f32, phi_m: Vec3, alpha: f32) {
 /// Where a photon pass's photons are searched.
 enum Search {
     Tree(KdTree),
-    Grid(HashGrid),
+    Grid(HashGrid<Photon>),
 }
 
 struct State {
@@ -111,41 +123,30 @@ struct State {
 
 pub struct ProgressivePhotonMapping {
     state: Mutex<Option<State>>,
+    /// Photons stored per pass (`--photons`).
+    pub photons: u64,
+    /// Photon paths per pass instead (`--light-paths`).
+    pub light_paths: Option<u64>,
+    /// The initial radius, as a fraction of the scene's bounding-sphere radius (`--max-radius`).
+    pub max_radius: f32,
+    /// Search with chapter 5's kd-tree instead of the hash grid.
+    pub kd_tree: bool,
 }
 
 /// The camera pass: one jittered ray per pixel, followed through specular surfaces.
-fn camera_pass(scene: &Scene, settings: &Settings) -> State {
+fn camera_pass(scene: &Scene, settings: &Settings, max_radius: f32) -> State {
     let cam = &scene.camera;
     let (w, h) = (cam.width, cam.height);
-    let r = settings.photons.max_radius * scene.bound_radius;
+    let r = max_radius * scene.bound_radius;
     let per_pixel: Vec<(Option<MeasurementPoint>, Vec3)> = (0..w * h)
         .into_par_iter()
         .map(|pixel| {
             let mut rng = Rng::for_item(settings.seed, 0, DOMAIN_CAMERA, pixel as u64);
             let raster = Vec2::new((pixel % w) as f32, (pixel / w) as f32) + rng.uniform2();
-            let mut ray = cam.ray(raster);
-            let mut weight = Vec3::ONE;
             let mut emitted = Vec3::ZERO;
-            for _ in 0..settings.max_length {
-                let Some(hit) = scene.intersect(&ray) else {
-                    if let Some(bg) = scene.background {
-                        emitted += weight * scene.lights[bg as usize].emitted(Vec3::ZERO, ray.d);
-                    }
-                    break;
-                };
-                if let Some(li) = hit.light() {
-                    emitted += weight * scene.lights[li as usize].emitted(hit.ng, hit.wo);
-                }
-                let Some(bsdf) = Bsdf::new(&scene.materials[hit.material as usize], hit.ng, hit.ns, hit.wo) else { break };
-                if !bsdf.is_delta() {
-                    let point = MeasurementPoint { pixel, hit, weight, r2: r * r, n: 0.0, tau: Vec3::ZERO };
-                    return (Some(point), emitted);
-                }
-                let Some(bs) = bsdf.sample(rng.uniform(), rng.uniform2(), Mode::Radiance) else { break };
-                weight *= bs.weight;
-                ray = hit.spawn(bs.wi);
-            }
-            (None, emitted)
+            let end = follow_specular(scene, cam.ray(raster), 1, settings.max_length, &mut rng, Some(&mut emitted));
+            let point = end.map(|e| MeasurementPoint { pixel, hit: e.hit, weight: e.beta, r2: r * r, n: 0.0, tau: Vec3::ZERO });
+            (point, emitted)
         })
         .collect();
     let emitted = per_pixel.iter().map(|(_, e)| *e).collect();
@@ -154,10 +155,18 @@ fn camera_pass(scene: &Scene, settings: &Settings) -> State {
 }
 
 impl ProgressivePhotonMapping {
-    /// A new render, without its camera pass yet.
-    #[must_use]
-    pub fn new() -> Self {
-        ProgressivePhotonMapping { state: Mutex::new(None) }
+    /// A new render with `options`, without its camera pass yet.
+    ///
+    /// # Errors
+    /// A value that does not parse or cannot work, named with its option.
+    pub fn with_options(options: &Options) -> Result<Self, String> {
+        let max_radius: f32 = options.get(&MAX_RADIUS)?;
+        require(max_radius > 0.0 && max_radius.is_finite(), || format!("--max-radius {max_radius}: give a positive fraction of the scene's radius"))?;
+        let light_paths: Option<u64> = options.value(&LIGHT_PATHS)?;
+        if let Some(n) = light_paths {
+            require(n > 0, || "--light-paths 0: give at least one photon path per pass".into())?;
+        }
+        Ok(ProgressivePhotonMapping { state: Mutex::new(None), photons: options.get(&PHOTONS)?, light_paths, max_radius, kd_tree: options.flag(&KD_TREE) })
     }
 
     /// The measurement points as they stand after the iterations run so far (for the `ppm`
@@ -168,29 +177,26 @@ impl ProgressivePhotonMapping {
     }
 }
 
-impl Default for ProgressivePhotonMapping {
-    fn default() -> Self {
-        Self::new()
-    }
-}
-
 impl Algorithm for ProgressivePhotonMapping {
     fn iteration(&self, scene: &Scene, settings: &Settings, iteration: u32, frame: &mut Frame) {
         let mut guard = self.state.lock().unwrap_or_else(|e| e.into_inner());
         if iteration == 0 {
             *guard = None; // a new render starts from a new camera pass
         }
-        let state = guard.get_or_insert_with(|| camera_pass(scene, settings));
+        let state = guard.get_or_insert_with(|| camera_pass(scene, settings, self.max_radius));
         // The photon pass of this iteration.
-        let s = PhotonSettings { global: settings.photons.global, caustic: 0, max_length: settings.max_length.saturating_sub(1), seed: settings.seed, iteration };
+        let s = PhotonSettings { global: self.photons, caustic: 0, max_length: settings.max_length.saturating_sub(1), seed: settings.seed, iteration };
         // `--photons` photons stored, or with `--light-paths N` exactly N photon paths traced.
-        let map = if settings.light_paths > 0 { trace_paths(scene, &s, MapKind::Global, settings.light_paths) } else { trace_map(scene, &s, MapKind::Global, s.global) };
+        let map = match self.light_paths {
+            Some(n) => trace_paths(scene, &s, MapKind::Global, n),
+            None => trace_map(scene, &s, MapKind::Global, s.global),
+        };
         state.photons_emitted += map.emitted;
-        // The photons in a search structure: the hash grid of chapter 5 with cells for the largest
-        // radius any point still has, or (`--kd-tree`) chapter 5's kd-tree.
+        // The photons in a search structure: the hash grid with cells for the largest radius any
+        // point still has, or (`--kd-tree`) chapter 5's kd-tree.
         // Padded so that rounding in √ never leaves a point's r² above the grid's.
         let r_max = state.points.iter().fold(0.0f32, |r2, p| r2.max(p.r2)).sqrt() * (1.0 + 1e-5);
-        let search = if settings.photons.kd_tree || !(r_max > 0.0) {
+        let search = if self.kd_tree || !(r_max > 0.0) {
             // (No radius left at all, `--max-radius 0`: nothing can be gathered, and a grid of
             // zero-sized cells would put every photon into one.)
             Search::Tree(KdTree::build(map.photons))
@@ -198,8 +204,8 @@ impl Algorithm for ProgressivePhotonMapping {
             Search::Grid(HashGrid::build(&map.photons, r_max))
         };
         state.points.par_iter_mut().for_each(|p| {
-            let Some(bsdf) = Bsdf::new(&scene.materials[p.hit.material as usize], p.hit.ng, p.hit.ns, p.hit.wo) else { return };
-            let n = if p.hit.wo.dot(p.hit.ng) >= 0.0 { p.hit.ng } else { -p.hit.ng };
+            let Some(bsdf) = scene.bsdf(&p.hit) else { return };
+            let n = p.hit.facing_normal();
             let ns = bsdf.shading_normal();
             let (mut m, mut phi) = (0.0f32, Vec3::ZERO);
             let gather = |ph: &Photon, _| {

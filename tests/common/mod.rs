@@ -3,6 +3,7 @@
 
 use cesta::film::Image;
 use cesta::load::load_str;
+use cesta::options::Options;
 use cesta::render::{render_observed_with_threads, render_with_threads, Settings, Stop};
 use cesta::scene::Scene;
 use std::path::Path;
@@ -50,12 +51,13 @@ pub fn without_spheres(name: &str) -> String {
 /// Renders `spp` iterations with algorithm `algo`.
 pub fn render(scene: &Scene, algo: &str, spp: u32, seed: u64, max_length: u32, threads: usize) -> Image {
     let settings = Settings { max_length, seed, ..Settings::default() };
-    render_settings(scene, algo, spp, &settings, threads)
+    render_settings(scene, algo, spp, &settings, &Options::new(), threads)
 }
 
-pub fn render_settings(scene: &Scene, algo: &str, spp: u32, settings: &Settings, threads: usize) -> Image {
+/// Renders `spp` iterations with algorithm `algo` and its `options` (those it has).
+pub fn render_settings(scene: &Scene, algo: &str, spp: u32, settings: &Settings, options: &Options, threads: usize) -> Image {
     let entry = cesta::chapters::find(algo).expect("algorithm");
-    let a = (entry.new)(scene, settings);
+    let a = entry.build(scene, settings, &options.restricted(entry.options)).expect("options");
     let (film, stats) = render_with_threads(scene, a.as_ref(), settings, Stop::Iterations(spp), threads, false, None);
     assert_eq!(stats.rejected, 0, "{algo}: samples rejected as non-finite or negative");
     film.image()
@@ -119,8 +121,8 @@ pub fn blockwise_welch(a_runs: &[Vec<f64>], b_runs: &[Vec<f64>], scale_b: f64) -
 
 /// [`block_rmse_unlit`] of `algo`'s image against `reference` after each of `checkpoints`
 /// iterations (ascending), all from one render of `checkpoints.last()` iterations.
-pub fn block_errors_at(scene: &Scene, algo: &str, settings: &Settings, checkpoints: &[u32], reference: &Image, bs: u32) -> Vec<f64> {
-    let a = (cesta::chapters::find(algo).unwrap().new)(scene, settings);
+pub fn block_errors_at(scene: &Scene, algo: &str, settings: &Settings, options: &Options, checkpoints: &[u32], reference: &Image, bs: u32) -> Vec<f64> {
+    let a = cesta::chapters::find(algo).unwrap().build(scene, settings, options).expect("options");
     let mut errors = Vec::new();
     let mut observe = |film: &cesta::film::Film, _: std::time::Duration| {
         if checkpoints.contains(&film.iterations) {

@@ -1,0 +1,162 @@
+//! `cesta montage`: one scene with several algorithms, side by side in one labelled PNG.
+
+use super::{build, load_scene, parse_algos, AlgorithmOptions, EXIT_BAD_INPUT};
+use crate::app::figure::Canvas;
+use crate::film::{compare, Image};
+use crate::render::{render_with_threads, Settings, Stop};
+use glam::Vec3;
+use std::path::PathBuf;
+use std::time::Duration;
+
+#[derive(clap::Args, Debug)]
+pub struct MontageArgs {
+    /// The scene file (TOML).
+    pub scene: PathBuf,
+    /// The algorithms, comma-separated, in the order shown (see `cesta algorithms`).
+    #[arg(long, value_delimiter = ',', default_value = "pt,bdpt,ppm,vcm")]
+    pub algos: Vec<String>,
+    /// Seconds per algorithm (equal time; whole iterations, at least one).
+    #[arg(long, conflicts_with = "spp")]
+    pub time: Option<f64>,
+    /// Iterations per algorithm instead (equal samples). Default 16 unless --time is given.
+    #[arg(long)]
+    pub spp: Option<u32>,
+    /// A reference image (EXR or PFM, the scene's resolution) to measure each image against.
+    #[arg(long)]
+    pub reference: Option<PathBuf>,
+    /// Override the scene's resolution, as WIDTHxHEIGHT.
+    #[arg(long)]
+    pub resolution: Option<String>,
+    /// Tiles per row (default: all in one row).
+    #[arg(long)]
+    pub columns: Option<u32>,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Worker threads (0 = all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// The figure (.png); the single images go to the folder of the same name without the
+    /// extension, as <algo>.exr.
+    #[arg(long, default_value = "montage.png")]
+    pub out: PathBuf,
+    /// No progress output.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Options of the algorithms; each algorithm gets those it has.
+    #[command(flatten)]
+    pub algorithm: AlgorithmOptions,
+}
+
+
+pub(super) fn run(args: MontageArgs) -> i32 {
+    let entries = match parse_algos(&args.algos) {
+        Ok(e) => e,
+        Err(code) => return code,
+    };
+    if entries.is_empty() {
+        eprintln!("error: --algos: give at least one algorithm");
+        return EXIT_BAD_INPUT;
+    }
+    let stop = match (args.spp, args.time) {
+        (Some(n), _) => Stop::Iterations(n.max(1)),
+        (None, Some(t)) if t > 0.0 && t.is_finite() => Stop::Time(Duration::from_secs_f64(t)),
+        (None, Some(_)) => {
+            eprintln!("error: --time must be a positive number of seconds");
+            return EXIT_BAD_INPUT;
+        }
+        (None, None) => Stop::Iterations(16),
+    };
+    if args.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() != Some("png") {
+        eprintln!("error: --out {}: the figure is a .png", args.out.display());
+        return EXIT_BAD_INPUT;
+    }
+    let scene = match load_scene(&args.scene, args.resolution.as_deref()) {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
+    let reference = match &args.reference {
+        None => None,
+        Some(p) => match Image::load(p) {
+            Ok(r) if r.width == scene.camera.width && r.height == scene.camera.height => Some(r),
+            Ok(r) => {
+                eprintln!("error: --reference {}: {}×{}, but the render is {}×{}", p.display(), r.width, r.height, scene.camera.width, scene.camera.height);
+                return EXIT_BAD_INPUT;
+            }
+            Err(e) => {
+                eprintln!("error: --reference: {e}");
+                return EXIT_BAD_INPUT;
+            }
+        },
+    };
+    let dir = args.out.with_extension("");
+    if let Err(e) = std::fs::create_dir_all(&dir) {
+        eprintln!("error: cannot create {}: {e}", dir.display());
+        return 1;
+    }
+    let scene_name = args.scene.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    let budget = match stop {
+        Stop::Time(t) => format!("{:.0} s each", t.as_secs_f64()),
+        Stop::Iterations(n) => format!("{n} iterations each"),
+    };
+    let scene_max = scene.max_length.unwrap_or(10);
+    let mut tiles = Vec::new();
+    for entry in &entries {
+        let settings = Settings { max_length: scene_max, seed: args.seed, ..Settings::default() };
+        let algo = match build(entry, &scene, &settings, &args.algorithm.0.restricted(entry.options)) {
+            Ok(a) => a,
+            Err(code) => return code,
+        };
+        let (film, stats) = render_with_threads(&scene, algo.as_ref(), &settings, stop, args.threads, false, None);
+        let image = film.image();
+        let file = dir.join(format!("{}.exr", entry.name));
+        if let Err(e) = image.save(&file) {
+            eprintln!("error: cannot write {e}");
+            return 1;
+        }
+        let mut caption = vec![entry.name.to_string(), format!("{} it, {:.1} s", stats.iterations, stats.seconds)];
+        let error = reference.as_ref().and_then(|r| compare(&image, r).ok());
+        if let Some(c) = &error {
+            caption.push(format!("RMSE {:.4}", c.rmse));
+        }
+        if !args.quiet {
+            let e = error.map_or_else(String::new, |c| format!(", RMSE {:.5}, relative MSE {:.5}", c.rmse, c.rel_mse));
+            eprintln!("{}: {} iterations in {:.2} s{e}: {}", entry.name, stats.iterations, stats.seconds, file.display());
+        }
+        tiles.push((image, caption));
+    }
+    let canvas = montage_canvas(&format!("{scene_name}: {budget}"), &tiles, args.columns.unwrap_or(entries.len() as u32));
+    match canvas.image.save(&args.out) {
+        Ok(()) => {
+            eprintln!("wrote {} and the single images in {}", args.out.display(), dir.display());
+            0
+        }
+        Err(e) => {
+            eprintln!("error: cannot write {e}");
+            1
+        }
+    }
+}
+
+/// Tiles side by side (`columns` a row) under a title, each with its caption lines below it.
+pub fn montage_canvas(title: &str, tiles: &[(Image, Vec<String>)], columns: u32) -> Canvas {
+    let (w, h) = tiles.first().map_or((1, 1), |(i, _)| (i.width, i.height));
+    let columns = columns.clamp(1, tiles.len().max(1) as u32);
+    let rows = (tiles.len() as u32).div_ceil(columns);
+    let size = if w >= 256 { 2 } else { 1 };
+    let (gap, line) = (4, 10 * size);
+    let lines = tiles.iter().map(|(_, c)| c.len() as u32).max().unwrap_or(0);
+    let title_h = line + gap;
+    let caption_h = lines * line + gap;
+    let mut canvas = Canvas::new(columns * (w + gap), title_h + rows * (h + caption_h + gap), Vec3::splat(0.02));
+    canvas.label(0, 0, title, size);
+    for (i, (image, caption)) in tiles.iter().enumerate() {
+        let (col, row) = (i as u32 % columns, i as u32 / columns);
+        let (x, y) = (col * (w + gap), title_h + row * (h + caption_h + gap));
+        canvas.blit(image, x, y, 1.0);
+        for (k, text) in caption.iter().enumerate() {
+            canvas.label(x, y + h + k as u32 * line, text, size);
+        }
+    }
+    canvas
+}
+

@@ -1,0 +1,90 @@
+//! Chapter 10: vertex connection and merging reduces to BDPT with merging off, agrees with BDPT where
+//! BDPT is complete, and renders the pool's caustic (L S D S E), which BDPT cannot.
+
+mod common;
+use cesta::options::Options;
+use cesta::chapters::bdpt::Bdpt;
+use cesta::chapters::vcm::Vcm;
+use cesta::render::{render_with_threads, Settings, Stop};
+use common::*;
+
+#[test]
+fn merging_off_is_bdpt() {
+    for name in ["cornell-box.toml", "cornell-small-spheres-point.toml"] {
+        let scene = shipped(name, Some((24, 24)));
+        let settings = Settings { seed: 5, ..Settings::default() };
+        let a = render_settings(&scene, "vcm", 2, &settings, &Options::new().with_flag("no-merging"), 0);
+        let b = render_settings(&scene, "bdpt", 2, &settings, &Options::new(), 0);
+        for (i, (x, y)) in a.pixels.iter().zip(&b.pixels).enumerate() {
+            assert!((*x - *y).abs().max_element() <= 1e-4 * y.max_element() + 1e-6, "{name}: pixel {i}: {x} vs {y}");
+        }
+    }
+}
+
+/// Full VCM, merging on even where `--algo vcm` would skip it.
+fn full_vcm(scene: &cesta::scene::Scene) -> Vcm {
+    let merge_radius = Options::new().get(&cesta::chapters::bpm::MERGE_RADIUS).unwrap();
+    Vcm { bdpt: Bdpt::new(scene), connections: true, merge: true, merge_radius, kd_tree: false, skipped_merging: false }
+}
+
+#[test]
+fn vcm_agrees_with_bdpt_where_bdpt_is_complete() {
+    // No specular surfaces: no S D S paths, BDPT samples everything. (This is also the test that
+    // skipping merging in such scenes, as `--algo vcm` does, leaves the image unchanged up to
+    // noise.)
+    let mut scene = scene_from(&without_spheres("cornell-box.toml"));
+    scene.camera = scene.camera.with_resolution(64, 64);
+    let vcm = full_vcm(&scene);
+    let runs = |algo: Option<&str>, seed: u64| -> Vec<Vec<f64>> {
+        (0..12)
+            .map(|r| {
+                let img = match algo {
+                    Some(a) => render(&scene, a, 8, seed + r, 10, 0),
+                    None => render_with_threads(&scene, &vcm, &Settings { seed: seed + r, ..Settings::default() }, Stop::Iterations(8), 0, false, None).0.image(),
+                };
+                block_means(&img, 8)
+            })
+            .collect()
+    };
+    let (a, b) = (runs(Some("bdpt"), 10), runs(None, 50));
+    let p = blockwise_welch(&a, &b, 1.0);
+    eprintln!("bdpt vs vcm: Bonferroni p = {p:.4}");
+    assert!(p > 1e-3, "bdpt and vcm disagree (p = {p})");
+    let p_biased = blockwise_welch(&a, &b, 1.05);
+    assert!(p_biased < 1e-3, "the test cannot see a 5 % bias (p = {p_biased})");
+}
+
+#[test]
+fn vcm_renders_the_pool_caustic() {
+    let scene = shipped("pool-caustic.toml", Some((48, 48)));
+    let bdpt = render(&scene, "bdpt", 16, 1, 10, 0);
+    let vcm = render(&scene, "vcm", 16, 1, 10, 0);
+    let (b, v) = (pool_floor_mean(&bdpt), pool_floor_mean(&vcm));
+    eprintln!("pool floor: bdpt {b:.4}, vcm {v:.4}");
+    assert!(v > 1.3 * b, "merging must add the caustic: bdpt {b}, vcm {v}");
+}
+
+#[test]
+fn vcm_converges_to_a_long_vcm_render_where_bdpt_is_not_complete() {
+    // The glass sphere under a point light: its caustic (L S S D E, S D S paths through the glass)
+    // only merging samples; the reference is a long render of an independent seed. Its own noise,
+    // mostly inside the sphere, is about 0.01 in these block means (two 1024-iteration references
+    // differ by that), so the test stops at 32 iterations, above it.
+    let scene = shipped("cornell-large-glass-point.toml", Some((48, 48)));
+    let reference = render(&scene, "vcm", 1024, 77, 10, 0);
+    let settings = Settings { seed: 2, ..Settings::default() };
+    let errors = block_errors_at(&scene, "vcm", &settings, &Options::new(), &[2, 8, 32], &reference, 4);
+    eprintln!("vcm block RMSE after 2, 8, 32 iterations: {errors:?}");
+    assert!(errors[0] > errors[1] && errors[1] > errors[2], "{errors:?}");
+    assert!(errors[2] < 0.5 * errors[0], "{errors:?}");
+}
+
+#[test]
+fn vcm_skips_merging_without_specular_surfaces() {
+    let scene = scene_from(&without_spheres("cornell-box.toml"));
+    let algo = cesta::chapters::find("vcm").unwrap().with_defaults(&scene, &Settings::default());
+    assert!(algo.skipped().iter().any(|n| n.starts_with("skipped vertex merging")), "{:?}", algo.skipped());
+    let with_spheres = shipped("cornell-box.toml", None);
+    let algo = cesta::chapters::find("vcm").unwrap().with_defaults(&with_spheres, &Settings::default());
+    assert!(!algo.skipped().iter().any(|n| n.starts_with("skipped vertex merging")));
+}

@@ -1,0 +1,146 @@
+//! Skipped work leaves the answer unchanged: scenes of at most 24 primitives are intersected
+//! without the BVH, their triangles eight at a time (`cesta info` lists it; `cargo bench --bench
+//! rays` times it), and every ray finds the same hit either way.
+
+mod common;
+use cesta::geometry::Ray;
+use cesta::rng::Rng;
+use cesta::sampling::sample_uniform_sphere;
+use cesta::scene::Scene;
+use common::*;
+use glam::Vec3;
+
+/// Casts `rays` with and without the BVH and asserts the same closest hits (primitive, distance
+/// and point, to the bit) and the same answers for shadow rays ending at `t_max`. The rays from
+/// `on_edges` on start on an edge of the box (see below): there a shadow ray that skips the walls
+/// may find no occluder where testing them finds the neighbouring wall at a distance within the
+/// rounding error, a false hit; the reverse must never happen.
+fn same_hits_both_ways(scene: &mut Scene, rays: &[Ray], t_max: f32, on_edges: usize) -> usize {
+    let short = |r: &Ray| Ray { t_max, ..*r };
+    let cast = |scene: &Scene| {
+        let hits: Vec<_> = rays.iter().map(|r| scene.intersect(r).map(|h| (h.prim, h.t.to_bits(), h.p.to_array().map(f32::to_bits)))).collect();
+        let occluded: Vec<bool> = rays.iter().map(|r| scene.occluded(&short(r))).collect();
+        (hits, occluded)
+    };
+    let was = scene.brute_force();
+    scene.set_brute_force(true);
+    let (direct, occluded_direct) = cast(scene);
+    scene.set_brute_force(false);
+    let (bvh, occluded_bvh) = cast(scene);
+    scene.set_brute_force(was);
+    assert_eq!(direct, bvh);
+    assert_eq!(occluded_direct[..on_edges], occluded_bvh[..on_edges]);
+    let false_hits = (on_edges..rays.len()).filter(|&i| occluded_direct[i] != occluded_bvh[i]).inspect(|&i| assert!(!occluded_direct[i], "ray {i}")).count();
+    assert!(false_hits * 1000 < rays.len().max(1), "{false_hits} false hits");
+    assert!(occluded_direct.iter().any(|o| *o) && occluded_direct.iter().any(|o| !*o));
+    direct.iter().filter(|h| h.is_some()).count()
+}
+
+#[test]
+fn direct_intersection_finds_the_bvh_hits() {
+    let mut scene = shipped("furnace.toml", Some((32, 32)));
+    assert!(scene.brute_force(), "3 spheres: the furnace is intersected directly");
+    assert!(cesta::app::cli::info_text(std::path::Path::new("furnace.toml"), &scene).contains("BVH traversal (3 primitives"));
+    let mut rng = Rng::new(5, 5);
+    let rays: Vec<Ray> = (0..20_000)
+        .map(|_| {
+            let o = (rng.uniform2().extend(rng.uniform()) - 0.5) * 3.0;
+            Ray::new(o, sample_uniform_sphere(rng.uniform2()))
+        })
+        .collect();
+    let hits = same_hits_both_ways(&mut scene, &rays, 0.7, rays.len());
+    assert!(hits > 2_000 && hits < 19_000, "a fair share of rays hit the spheres: {hits}");
+    // And the image, bit for bit.
+    let a = render(&scene, "bdpt", 2, 3, 10, 0);
+    scene.set_brute_force(false);
+    let b = render(&scene, "bdpt", 2, 3, 10, 0);
+    assert_eq!(a.pixels, b.pixels);
+}
+
+/// The triangle packets against the BVH's one-by-one test, and shadow rays that skip the walls
+/// between points inside the box against those that test them: rays through the box and from
+/// outside it, and rays that start on its edges, a few ulps inside, where the neighbouring wall
+/// lies within the rounding error. There the packets' candidate fails the full test and the search
+/// is repeated one primitive at a time (about 2 000 of these rays take that path, counted once by
+/// hand).
+#[test]
+fn triangle_packets_find_the_bvh_hits() {
+    let mut scene = shipped("cornell-small-spheres-point.toml", Some((32, 32)));
+    assert!(scene.brute_force(), "12 primitives: intersected directly");
+    assert_eq!(scene.info.hull_faces, 10, "the five walls are the hull");
+    let mut rng = Rng::new(9, 2);
+    // Origins inside the box and, about half of them, outside: shadow rays through a wall.
+    let mut rays: Vec<Ray> = (0..20_000)
+        .map(|_| {
+            let o = (rng.uniform2().extend(rng.uniform()) - 0.5) * 3.2;
+            Ray::new(o, sample_uniform_sphere(rng.uniform2()))
+        })
+        .collect();
+    let on_edges = rays.len();
+    // From points on the box's edges, where two walls meet: rays that start on one wall without
+    // the usual offset, so the other wall is hit (or not) within the rounding error.
+    let (lo, hi) = (scene.bounds.min, scene.bounds.max);
+    for _ in 0..20_000 {
+        let (u, axis) = (rng.uniform(), (rng.next_u32() % 3) as usize);
+        let mut target = Vec3::select(glam::BVec3::new(rng.uniform() < 0.5, rng.uniform() < 0.5, rng.uniform() < 0.5), lo, hi);
+        target[axis] = lo[axis] + u * (hi[axis] - lo[axis]);
+        let Some(h) = scene.intersect(&Ray::new(Vec3::ZERO, target.normalize())) else { continue };
+        let o = h.p * (1.0 - 4e-7 * rng.uniform()); // up to a few ulps inside
+        rays.push(Ray { skip: [h.prim, cesta::geometry::NO_PRIM], ..Ray::new(o, sample_uniform_sphere(rng.uniform2())) });
+    }
+    assert!(rays.len() > 25_000, "the edge rays reach a wall: {}", rays.len());
+    let hits = same_hits_both_ways(&mut scene, &rays, 0.5, on_edges);
+    assert!(hits > 15_000, "rays hit the box (which is open towards the camera): {hits}");
+}
+
+#[test]
+fn larger_scenes_keep_the_bvh() {
+    // Measured (`cargo bench --bench rays`): on the 11–22 primitives of the reference boxes the
+    // packets cast rays 1.03–1.2× as fast as the 4-wide BVH; the pool's 45 000 triangles need it.
+    assert!(shipped("cornell-small-spheres-sun.toml", Some((8, 8))).brute_force());
+    assert!(!shipped("pool-caustic.toml", Some((8, 8))).brute_force());
+}
+
+/// The furnace with its diffuse sphere turned to a mirror: only mirror and glass under a uniform
+/// background, so no light path can be joined to the camera.
+fn specular_furnace() -> cesta::scene::Scene {
+    let text = shipped_text("furnace.toml").replacen("material = \"white\"", "material = \"mirror\"", 1);
+    let mut s = cesta::load::load_str(&text, &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/furnace.toml")).unwrap();
+    s.camera = s.camera.with_resolution(24, 24);
+    s
+}
+
+/// Light subpaths are skipped where nothing they reach can be joined (only specular surfaces, no
+/// area light): `bdpt`, `vcm` and `bpm` give the same image bit for bit with and without them (the
+/// light half of a sample has its own random numbers), `lt` gives black, as it must, and the
+/// white furnace stays white.
+#[test]
+fn light_subpaths_are_skipped_where_nothing_can_join_them() {
+    use cesta::chapters::{bdpt::Bdpt, bpm::Bpm, vcm::Vcm};
+    use cesta::render::{render_with_threads, Algorithm, Settings, Stop};
+    let scene = specular_furnace();
+    assert!(!scene.info.light_paths_contribute());
+    assert!(cesta::app::cli::info_text(std::path::Path::new("f.toml"), &scene).contains("bdpt: skipped light subpaths: no diffuse or glossy surface"));
+    let settings = Settings { seed: 4, max_length: 12, ..Settings::default() };
+    let run = |a: &dyn Algorithm| render_with_threads(&scene, a, &settings, Stop::Iterations(3), 2, false, None).0.image();
+    let entry = |n: &str| cesta::chapters::find(n).unwrap().with_defaults(&scene, &settings);
+    let skipping = Bdpt::new(&scene);
+    assert!(!skipping.light_subpaths && entry("bdpt").skipped().iter().any(|n| n.starts_with("skipped light subpaths")));
+    let full = Bdpt { light_subpaths: true, ..Bdpt::new(&scene) };
+    let a = run(&skipping);
+    assert_eq!(a.pixels, run(&full).pixels, "bdpt");
+    let merge_radius = cesta::options::Options::new().get(&cesta::chapters::bpm::MERGE_RADIUS).unwrap();
+    let vcm = |light_subpaths| Vcm { bdpt: Bdpt { light_subpaths, ..Bdpt::new(&scene) }, connections: true, merge: true, merge_radius, kd_tree: false, skipped_merging: false };
+    assert_eq!(run(&vcm(false)).pixels, run(&vcm(true)).pixels, "vcm");
+    let bpm = |light_subpaths| Bpm { hittable_lights: true, merge_radius, kd_tree: false, light_subpaths };
+    assert_eq!(run(&bpm(false)).pixels, run(&bpm(true)).pixels, "bpm");
+    // The furnace's answer: every pixel sees the background through mirror and glass, radiance 1.
+    let (m, se) = mean_and_stderr(&a);
+    assert!((m - 1.0).abs() < 0.02 && se < 0.01, "bdpt mean {m} ± {se}");
+    let lt = entry("lt");
+    assert!(lt.skipped().iter().any(|n| n.starts_with("skipped light tracing")));
+    assert!(run(lt.as_ref()).pixels.iter().all(|p| *p == glam::Vec3::ZERO), "lt cannot see ... S E paths");
+    // Where one diffuse surface is left, nothing is skipped.
+    let box_ = shipped("furnace.toml", Some((8, 8)));
+    assert!(box_.info.light_paths_contribute() && Bdpt::new(&box_).light_subpaths);
+}
