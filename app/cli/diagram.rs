@@ -38,9 +38,9 @@ pub struct DiagramArgs {
     /// Photons per map (`photons`), in the map (`knn`), on the surface (`kdtree`), per pass (`ppm`).
     #[arg(long)]
     pub photons: Option<u64>,
-    /// Nearest photons (`knn`).
-    #[arg(long, default_value_t = 50)]
-    pub k: usize,
+    /// Nearest photons (`knn`; default: the radiance estimate's, chapter 6's `--k`).
+    #[arg(long)]
+    pub k: Option<usize>,
     /// Vertex merging's initial radius as a fraction of the scene's radius (`vcm`, `paths` of bpm
     /// and vcm; default the renderer's 0.003). A larger one draws more merges, but it is another
     /// estimator: the MIS weights shown change with it.
@@ -89,7 +89,10 @@ pub(super) fn run(args: &DiagramArgs) -> i32 {
     if let Err(m) = check_max_length(settings.max_length) {
         return bad(m);
     }
-    let mut options = Options::new().with("k", args.k);
+    let mut options = Options::new();
+    if let Some(k) = args.k {
+        options.set("k", k);
+    }
     if let Some(r) = args.merge_radius {
         options.set("merge-radius", r);
     }

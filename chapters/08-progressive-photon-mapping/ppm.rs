@@ -9,8 +9,8 @@
 //!    its throughput, a radius R (initially `--max-radius` times the scene's size, as in chapter 6),
 //!    a photon count N and an unnormalised flux τ.
 //! 2. **Photon passes**, one per iteration: `--photons` photons are traced (chapter 4; or, with
-//!    `--light-paths N`, exactly N photon paths, whatever they store) into a
-//!    search structure of chapter 5 — the hash grid, with cells for the largest radius left (it
+//!    `--light-paths N`, exactly N photon paths, whatever they store) into a search structure —
+//!    the engine's hash grid (`src/hashgrid.rs`), with cells for the largest radius left (it
 //!    is built anew every pass, and `cargo bench --bench reference -- ppm ppm-kd` measures it
 //!    faster than the kd-tree, which `--kd-tree` selects) — and every point collects the M
 //!    photons within its radius, with reflected flux Φ_M = Σ f_r Φ_p. Then (Hachisuka et al.

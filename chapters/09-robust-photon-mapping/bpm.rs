@@ -1,9 +1,9 @@
 //! # Chapter 9 — robust photon mapping: merge everywhere, weight by MIS (`--algo bpm`)
 //!
 //! What it adds: an answer to the question chapters 7 and 8 leave open — *at which camera vertex
-//! should the photon map be read?* Final gathering (chapter 7) reads it one diffuse bounce after
-//! the first diffuse vertex and follows glossy surfaces by a heuristic; progressive photon mapping
-//! (chapter 8) reads it at the first non-specular vertex. On a glossy surface both are wrong in
+//! should the photon map be read?* Final gathering (chapter 7) reads it one bounce after the first
+//! non-specular vertex, glossy or diffuse alike; progressive photon mapping (chapter 8) reads it at
+//! the first non-specular vertex. On a glossy surface both are wrong in
 //! one direction: read there, a sharp lobe sees the photons' blur; traced through, a wide lobe
 //! is noisy. Vorba & Křivánek (2011, "Bidirectional photon mapping", CESCG; Vorba's thesis 2011)
 //! read it at *every* non-specular camera vertex z_1, z_2, … and combine the estimates by multiple
@@ -21,7 +21,7 @@
 //! One iteration:
 //! 1. trace one light subpath per pixel (chapter 3's [`trace_light_subpath`]), and keep all their
 //!    non-specular vertices — the photons, now with their MIS sums ([`LightVertices`]);
-//! 2. put them in a search structure (chapter 5's hash grid, or with `--kd-tree` its kd-tree) for
+//! 2. put them in a search structure (the engine's hash grid, or with `--kd-tree` chapter 5's kd-tree) for
 //!    this iteration's radius r_i (chapter 8's Knaus–Zwicker schedule, r_1 = `--merge-radius` ×
 //!    the scene's radius, [`merge_radius2`]);
 //! 3. trace one camera subpath per pixel; at each non-specular vertex merge with every light vertex

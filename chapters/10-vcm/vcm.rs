@@ -14,7 +14,7 @@
 //! 1. trace one light subpath per pixel with chapter 3's `light_subpath`, which also splats its
 //!    t = 1 techniques, and keep all their non-specular vertices (chapter 9's [`LightVertices`]);
 //! 2. search them with the hash grid (or with `--kd-tree` chapter 5's kd-tree; the grid is
-//!    1.06–1.33× faster on the reference scenes: `cargo bench --bench reference -- vcm vcm-kd`) for
+//!    1.4–1.8× faster on the reference scenes: `cargo bench --bench reference -- vcm vcm-kd`) for
 //!    this iteration's radius r_i (chapter 9's [`merge_radius2`]);
 //! 3. trace one camera subpath per pixel ([`Vcm::camera_path`]) and at each non-specular vertex z_j,
 //!    as the lecture does it: *connect* (chapter 3's techniques with this pixel's light subpath:
