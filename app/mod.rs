@@ -6,6 +6,7 @@
 pub mod bench;
 pub mod cli;
 pub mod draw;
+pub mod exercises;
 pub mod figure;
 pub mod plot;
 pub mod stress;

@@ -4,7 +4,8 @@
 //! - `src/`: the engine every chapter shares (scene, ray casting, BSDFs, lights, camera, film, the
 //!   deterministic parallel render loop, the recorder, the diagram model, the hash grid). It knows
 //!   no chapter: no module here names one, and `tests/engine_layout.rs` checks it.
-//! - `chapters/`: one stage per chapter, compiled into this crate ([`chapters`]).
+//! - `chapters/`: one stage per chapter, compiled into this crate ([`chapters`]), and the
+//!   student's side of the exercises carved from them ([`exercises`], `exercises/`).
 //! - `app/`: the application above both ([`app`]): the command line, `bench`, `stress`, plots,
 //!   figures and the drawing of diagrams.
 
@@ -31,6 +32,9 @@ pub mod scene;
 
 #[path = "../chapters/mod.rs"]
 pub mod chapters;
+
+#[path = "../exercises/mod.rs"]
+pub mod exercises;
 
 #[path = "../app/mod.rs"]
 pub mod app;

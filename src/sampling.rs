@@ -151,16 +151,6 @@ pub enum Heuristic {
 }
 
 impl Heuristic {
-    /// The weight of the technique with density `p` against one other technique with density `q`
-    /// (both already multiplied by their sample counts).
-    #[must_use]
-    pub fn weight2(self, p: f32, q: f32) -> f32 {
-        match self {
-            Heuristic::Balance => p / (p + q),
-            Heuristic::Power => (p * p) / (p * p + q * q),
-        }
-    }
-
     /// A density (or a ratio of densities) raised to the heuristic's power β: the form in which
     /// recursive MIS schemes accumulate them (Georgiev 2012, tech. rep., the `Mis()` of SmallVCM).
     #[must_use]

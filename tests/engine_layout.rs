@@ -42,7 +42,7 @@ fn the_engine_names_no_chapter_and_no_tool() {
             continue; // declares the three layers
         }
         for (n, l) in code_lines(&f) {
-            if l.contains("crate::chapters") || l.contains("crate::app") {
+            if l.contains("crate::chapters") || l.contains("crate::app") || l.contains("crate::exercises") {
                 bad.push(format!("{}:{n}: {}", f.display(), l.trim()));
             }
         }

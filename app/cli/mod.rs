@@ -5,6 +5,7 @@
 
 mod bench;
 mod diagram;
+mod exercises;
 mod montage;
 mod render;
 mod techniques;
@@ -14,6 +15,7 @@ pub use bench::{BenchArgs, ReferenceArgs};
 /// The five glossy reference variants of ../shared/reference-scenes.md.
 pub const REFERENCE_SCENES: &str = "scenes/cornell-small-spheres-sun.toml,scenes/cornell-large-mirror-ceiling.toml,scenes/cornell-small-spheres-point.toml,scenes/cornell-small-spheres-background.toml,scenes/cornell-large-glass-point.toml";
 pub use diagram::DiagramArgs;
+pub use exercises::{switch_on, ExercisesArgs, GradeArgs};
 pub use montage::{montage_canvas, MontageArgs};
 pub use render::RenderArgs;
 pub use techniques::TechniquesArgs;
@@ -80,6 +82,19 @@ pub enum Command {
     },
     /// List the algorithms, one per chapter.
     Algorithms,
+    /// The exercises with their status (not started, failing, passing), in course order; `--watch`
+    /// grades again on every save; `reset ID` puts a stub back; `export DIR` writes a copy for
+    /// students without the solutions.
+    Exercises(ExercisesArgs),
+    /// Grade an exercise (exit 0 when every check passes): what was checked, on which input,
+    /// expected against got, and the likely mistake. `--all --submissions DIR` grades a folder of
+    /// students' copies into a CSV and an HTML table.
+    Grade(GradeArgs),
+    /// The next hint for an exercise (then the lecture's formula).
+    Hint {
+        /// The exercise, e.g. ch08-ppm-update.
+        id: String,
+    },
 }
 
 
@@ -191,6 +206,9 @@ fn load_scene(path: &Path, resolution: Option<&str>) -> Result<Scene, i32> {
 pub fn run(cli: Cli) -> i32 {
     match cli.command {
         Command::Render(args) => render::run(args),
+        Command::Exercises(args) => exercises::run_exercises(args),
+        Command::Grade(args) => exercises::run_grade(args),
+        Command::Hint { id } => exercises::run_hint(&id),
         Command::Techniques(args) => techniques::run(args),
         Command::Montage(args) => montage::run(args),
         Command::Diagram(args) => diagram::run(&args),

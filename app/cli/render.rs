@@ -46,6 +46,10 @@ pub struct RenderArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Render with your own functions of these exercises (comma-separated ids, or `all`; see
+    /// `cesta exercises`).
+    #[arg(long, value_name = "IDS")]
+    pub student: Option<String>,
     #[command(flatten)]
     pub algorithm: AlgorithmOptions,
 }
@@ -86,6 +90,12 @@ pub(super) fn run(args: RenderArgs) -> i32 {
         }
     }
     let settings = Settings { max_length, heuristic: args.mis, seed: args.seed };
+    if let Some(list) = &args.student {
+        if let Err(m) = super::switch_on(list) {
+            eprintln!("error: {m}");
+            return EXIT_BAD_INPUT;
+        }
+    }
     let stop = match (args.spp, args.time) {
         (Some(n), _) => Stop::Iterations(n.max(1)),
         (None, Some(t)) => Stop::Time(Duration::from_secs_f64(t)),

@@ -28,6 +28,7 @@ use crate::rng::Rng;
 use crate::film::Frame;
 use crate::geometry::Ray;
 use crate::record::{self, Join, Side};
+use crate::sampling::Heuristic;
 use crate::scene::Scene;
 use glam::Vec3;
 
@@ -102,11 +103,18 @@ impl PathTracer {
                     let e = bsdf.eval(ls.wi, Mode::Radiance);
                     if e.f_cos.max_element() > 0.0 && scene.unoccluded(&hit, ls.wi, &ls.target) {
                         // Veach eq. 9.13 with one sample from each technique.
-                        let w = if ls.delta { 1.0 } else { settings.heuristic.weight2(pmf * ls.pdf_w, q * e.pdf_w) };
-                        l += beta * e.f_cos * ls.value * (w / pmf);
+                        let (pdf_w, value) = if crate::exercises::on(crate::exercises::id::CH01_LIGHT_PDF) && !ls.delta && ls.distance.is_finite() {
+                            // Exercise ch01-light-pdf switched on: the density converted by the student's code.
+                            let pdf_w = solid_angle_pdf(ls.pdf_a, ls.distance * ls.distance, ls.cos_light);
+                            (pdf_w, ls.value * (ls.pdf_w / pdf_w))
+                        } else {
+                            (ls.pdf_w, ls.value)
+                        };
+                        let w = if ls.delta { 1.0 } else { mis_weight(settings.heuristic, pmf * pdf_w, q * e.pdf_w) };
+                        l += beta * e.f_cos * value * (w / pmf);
                         if record::enabled() {
                             let end = record::light_sample_end(scene, li, pmf, hit.p, &ls);
-                            record::camera_join(Join::LightSample, 1, segments + 1, end.point, hit.p, Some(end), w, beta * e.f_cos * ls.value * (w / pmf));
+                            record::camera_join(Join::LightSample, 1, segments + 1, end.point, hit.p, Some(end), w, beta * e.f_cos * value * (w / pmf));
                         }
                     }
                 }
@@ -133,8 +141,39 @@ impl PathTracer {
             return 1.0; // light sampling could not have made this path
         }
         let pdf_light = scene.light_pmf(li) * pdf_li();
-        settings.heuristic.weight2(prev_pdf_w, pdf_light)
+        mis_weight(settings.heuristic, prev_pdf_w, pdf_light)
     }
+}
+
+/// The MIS weight of a sample made by the technique of density `pdf` against the one other
+/// technique (density `other`) that could have made it, one sample each: Veach (1997) eq. 9.13,
+/// the balance heuristic p / (p + q) or the power heuristic (β = 2) p² / (p² + q²). Exercise
+/// ch01-mis-weight.
+#[must_use]
+#[inline]
+pub fn mis_weight(heuristic: Heuristic, pdf: f32, other: f32) -> f32 {
+    if crate::exercises::on(crate::exercises::id::CH01_MIS_WEIGHT) {
+        return crate::exercises::ch01_mis_weight::mis_weight(heuristic, pdf, other);
+    }
+    // solution ch01-mis-weight
+    match heuristic {
+        Heuristic::Balance => pdf / (pdf + other),
+        Heuristic::Power => (pdf * pdf) / (pdf * pdf + other * other),
+    }
+    // end of solution
+}
+
+/// The solid-angle density at a receiver of a point sampled on a light with area density
+/// `pdf_a`, `dist2` away and seen at |cos θ_l| = `cos_light` there: p_ω = p_A · d² / |cos θ_l|
+/// (the change of measure dA = d² dω / |cos θ_l|; Veach 1997, eq. 8.10). Exercise ch01-light-pdf.
+#[must_use]
+pub fn solid_angle_pdf(pdf_a: f32, dist2: f32, cos_light: f32) -> f32 {
+    if crate::exercises::on(crate::exercises::id::CH01_LIGHT_PDF) {
+        return crate::exercises::ch01_light_pdf::solid_angle_pdf(pdf_a, dist2, cos_light);
+    }
+    // solution ch01-light-pdf
+    pdf_a * dist2 / cos_light
+    // end of solution
 }
 
 impl Algorithm for PathTracer {

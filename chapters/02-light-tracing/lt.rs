@@ -29,6 +29,7 @@ use crate::render::{for_each_light_path, Algorithm, AlgorithmEntry, Settings, Sp
 use crate::record::{self, Event, Join, Side};
 use crate::rng::Rng;
 use crate::scene::Scene;
+use glam::Vec3;
 
 pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "lt",
@@ -102,7 +103,12 @@ impl LightTracer {
                     if e.f_cos.max_element() > 0.0 {
                         let o = offset_ray_origin(hit.p, hit.err, hit.ng, pr.to_camera);
                         if scene.segment_clear(o, camera.position, [hit.prim, NO_PRIM]) {
-                            let v = beta * e.f_cos * (pr.image_to_solid_angle / (pr.distance * pr.distance * paths));
+                            let importance = if crate::exercises::on(crate::exercises::id::CH02_CAMERA_IMPORTANCE) {
+                                camera_importance(camera.plane_distance, pr.to_camera.dot(-camera.forward))
+                            } else {
+                                pr.image_to_solid_angle
+                            };
+                            let v = splat(beta, e.f_cos, importance, pr.distance, paths);
                             splats.add(pr.pixel, v);
                             record::record(|| Event::Joined { join: Join::CameraSplat, s: k + 1, t: 1, light_point: hit.p, camera_point: camera.position, end: None, weight: 1.0, value: v, pixel: pr.pixel });
                         }
@@ -118,6 +124,35 @@ impl LightTracer {
             ray = hit.spawn(bs.wi);
         }
     }
+}
+
+/// The camera's importance for a direction at cos θ = `cos` to its view direction, as a density
+/// per unit of image area (pixels) turned into solid angle: W = d² / cos³ θ, d the distance from
+/// the pinhole to the image plane (`plane_distance`, in pixels). A pixel of unit area at angle θ
+/// subtends the solid angle cos³ θ / d². Exercise ch02-camera-importance.
+#[must_use]
+pub fn camera_importance(plane_distance: f32, cos: f32) -> f32 {
+    if crate::exercises::on(crate::exercises::id::CH02_CAMERA_IMPORTANCE) {
+        return crate::exercises::ch02_camera_importance::camera_importance(plane_distance, cos);
+    }
+    // solution ch02-camera-importance
+    plane_distance * plane_distance / (cos * cos * cos)
+    // end of solution
+}
+
+/// What one light vertex adds to the pixel it projects to (the (s, 1) technique of a light path,
+/// chapter 2): β · f_r cos θ_x (toward the camera) · W / (‖x − camera‖² · N_paths), with β the light
+/// path's throughput, `f_cos` the BSDF value times the cosine at the vertex, W the camera's
+/// importance ([`camera_importance`]) and N the light paths of the iteration. Exercise ch02-splat.
+#[must_use]
+#[inline]
+pub fn splat(beta: Vec3, f_cos: Vec3, importance: f32, distance: f32, paths: f32) -> Vec3 {
+    if crate::exercises::on(crate::exercises::id::CH02_SPLAT) {
+        return crate::exercises::ch02_splat::splat(beta, f_cos, importance, distance, paths);
+    }
+    // solution ch02-splat
+    beta * f_cos * (importance / (distance * distance * paths))
+    // end of solution
 }
 
 impl Algorithm for LightTracer {

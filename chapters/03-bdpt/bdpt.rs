@@ -393,10 +393,25 @@ impl Bdpt {
         } else {
             1.0
         };
-        let value = y.beta * ec.f_cos * el.f_cos * (w / d2);
+        let value = connection(y.beta, ec.f_cos, el.f_cos, d2, w);
         let target = Target::Surface { p: y.hit.p, err: y.hit.err, n: y.hit.ng, prim: y.hit.prim };
         if scene.unoccluded(hit, dir, &target) { (value, w) } else { (Vec3::ZERO, w) }
     }
+}
+
+/// What joining a light vertex to a camera vertex `dist2` apart adds (before the camera
+/// subpath's throughput): β_light · f_c cos θ_c · f_l cos θ_l / d² · w, the generalised geometry
+/// term G = cos θ_c cos θ_l / d² with its two cosines inside the BSDF values `camera_f_cos` and
+/// `light_f_cos` (Veach 1997, eq. 10.8), times the MIS weight `weight`. Exercise ch03-connection.
+#[must_use]
+#[inline]
+pub fn connection(light_beta: Vec3, camera_f_cos: Vec3, light_f_cos: Vec3, dist2: f32, weight: f32) -> Vec3 {
+    if crate::exercises::on(crate::exercises::id::CH03_CONNECTION) {
+        return crate::exercises::ch03_connection::connection(light_beta, camera_f_cos, light_f_cos, dist2, weight);
+    }
+    // solution ch03-connection
+    light_beta * camera_f_cos * light_f_cos * (weight / dist2)
+    // end of solution
 }
 
 /// s = 0 on the background: the camera subpath z_0 … z_{j−1} left the scene in direction `d`.

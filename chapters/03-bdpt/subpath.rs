@@ -89,22 +89,9 @@ impl MisContext {
     /// The subpath scatters at its vertex: `pdf_w` is the density of the sampled direction and
     /// `pdf_rev_w` of the reverse one (both including the Russian-roulette survival probability),
     /// `cos_out` is |cos θ| of the new direction to the geometric normal.
+    #[inline]
     pub fn scatter(&self, m: &mut SubpathMis, pdf_w: f32, pdf_rev_w: f32, cos_out: f32, delta: bool) {
-        if delta {
-            // Specular vertex (tech. rep. (53)–(55)): no technique joins here; forward and reverse
-            // "densities" are the same discrete probability.
-            m.d_vcm = 0.0;
-            let f = self.m(cos_out / pdf_w) * self.m(pdf_rev_w);
-            m.d_vc *= f;
-            m.d_vm *= f;
-        } else {
-            // (34)–(36)
-            let g = self.m(cos_out / pdf_w);
-            let rev = self.m(pdf_rev_w);
-            m.d_vc = g * (m.d_vc * rev + m.d_vcm + self.vm_weight);
-            m.d_vm = g * (m.d_vm * rev + m.d_vcm * self.vc_weight + 1.0);
-            m.d_vcm = self.m(1.0 / pdf_w);
-        }
+        *m = scatter_mis(self.heuristic, *m, pdf_w, pdf_rev_w, cos_out, delta, self.vm_weight, self.vc_weight);
     }
 
     /// s = 0: the camera subpath found an emitter whose light sampling would pick this point with
@@ -153,9 +140,7 @@ impl MisContext {
         light_pdf_a: f32,
         light_rev_pdf_w: f32,
     ) -> f32 {
-        let w_light = self.m(cam_pdf_a) * (self.vm_weight + light.d_vcm + light.d_vc * self.m(light_rev_pdf_w));
-        let w_camera = self.m(light_pdf_a) * (self.vm_weight + cam.d_vcm + cam.d_vc * self.m(cam_rev_pdf_w));
-        1.0 / (w_light + 1.0 + w_camera)
+        connection_weight(self.heuristic, *light, *cam, cam_pdf_a, cam_rev_pdf_w, light_pdf_a, light_rev_pdf_w, self.vm_weight)
     }
 
     /// t = 1, s ≥ 2: a light vertex joined to the pinhole, which would generate it with `camera_pdf_a`
@@ -173,6 +158,60 @@ impl MisContext {
     pub fn weight_light_seen(&self, camera_pdf_a: f32, direct_pdf_a: f32) -> f32 {
         1.0 / (1.0 + self.m(camera_pdf_a / (self.light_paths * direct_pdf_a)))
     }
+}
+
+/// The MIS sums of a subpath after it scatters at its vertex (tech. rep. (34)–(36); a specular
+/// vertex (53)–(55)): `pdf_w` is the density of the sampled direction and `pdf_rev_w` of the
+/// reverse one (both with the Russian-roulette survival probability), `cos_out` is |cos θ| of the
+/// new direction to the geometric normal, `vm_weight` and `vc_weight` are Mis(η_VCM) and
+/// Mis(1/η_VCM) (0 without merging). Every density enters raised to the heuristic's power.
+/// Exercise ch03-mis-scatter.
+#[must_use]
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn scatter_mis(heuristic: Heuristic, m: SubpathMis, pdf_w: f32, pdf_rev_w: f32, cos_out: f32, delta: bool, vm_weight: f32, vc_weight: f32) -> SubpathMis {
+    if crate::exercises::on(crate::exercises::id::CH03_MIS_SCATTER) {
+        return crate::exercises::ch03_mis_scatter::scatter_mis(heuristic, m, pdf_w, pdf_rev_w, cos_out, delta, vm_weight, vc_weight);
+    }
+    // solution ch03-mis-scatter
+    let p = |x: f32| heuristic.mis(x);
+    let mut m = m;
+    if delta {
+        // Specular vertex (tech. rep. (53)–(55)): no technique joins here; forward and reverse
+        // "densities" are the same discrete probability.
+        m.d_vcm = 0.0;
+        let f = p(cos_out / pdf_w) * p(pdf_rev_w);
+        m.d_vc *= f;
+        m.d_vm *= f;
+    } else {
+        // (34)–(36)
+        let g = p(cos_out / pdf_w);
+        let rev = p(pdf_rev_w);
+        m.d_vc = g * (m.d_vc * rev + m.d_vcm + vm_weight);
+        m.d_vm = g * (m.d_vm * rev + m.d_vcm * vc_weight + 1.0);
+        m.d_vcm = p(1.0 / pdf_w);
+    }
+    m
+    // end of solution
+}
+
+/// The MIS weight of joining light vertex y_{s−1} to camera vertex z_{t−1} (tech. rep. (40), (41),
+/// (37)): w = 1 / (w_light + 1 + w_camera), w_light = Mis(p_cam→light, area) · (vm_weight + d_vcm^y +
+/// d_vc^y · Mis(p_rev at y)), and w_camera the same from the other side. `vm_weight` = Mis(η_VCM)
+/// counts the merges in VCM (0 in BDPT). Exercise ch10-connection-weight.
+#[must_use]
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn connection_weight(heuristic: Heuristic, light: SubpathMis, cam: SubpathMis, cam_pdf_a: f32, cam_rev_pdf_w: f32, light_pdf_a: f32, light_rev_pdf_w: f32, vm_weight: f32) -> f32 {
+    if crate::exercises::on(crate::exercises::id::CH10_CONNECTION_WEIGHT) {
+        return crate::exercises::ch10_connection_weight::connection_weight(heuristic, light, cam, cam_pdf_a, cam_rev_pdf_w, light_pdf_a, light_rev_pdf_w, vm_weight);
+    }
+    // solution ch10-connection-weight
+    let p = |x: f32| heuristic.mis(x);
+    let w_light = p(cam_pdf_a) * (vm_weight + light.d_vcm + light.d_vc * p(light_rev_pdf_w));
+    let w_camera = p(light_pdf_a) * (vm_weight + cam.d_vcm + cam.d_vc * p(cam_rev_pdf_w));
+    1.0 / (w_light + 1.0 + w_camera)
+    // end of solution
 }
 
 /// The density with which light sampling picks a light's point or direction, before the selection

@@ -153,11 +153,51 @@ fn trace_range(scene: &Scene, s: &PhotonSettings, kind: MapKind, paths: std::ops
     map.scale = if map.emitted > 0 { 1.0 / map.emitted as f32 } else { 0.0 };
 }
 
+/// A light chosen with probability proportional to its power: `powers[i]` the power of light i,
+/// `u` uniform in [0, 1). Returns the light's index and the probability P_i = Φ_i / Σ Φ of
+/// choosing it. With this choice every photon of a light carries the same flux (lecture §2,
+/// "Photon emission"). Exercise ch04-choose-light.
+#[must_use]
+pub fn choose_light(powers: &[f32], u: f32) -> (usize, f32) {
+    if crate::exercises::on(crate::exercises::id::CH04_CHOOSE_LIGHT) {
+        return crate::exercises::ch04_choose_light::choose_light(powers, u);
+    }
+    // solution ch04-choose-light
+    crate::sampling::Distribution1D::new(powers).sample(u)
+    // end of solution
+}
+
+/// Russian roulette that keeps a photon's flux (Jensen 2001, §5.2): after a bounce whose
+/// f·|cos θ|/p is `weight`, survive with q = min(1, the largest channel of `weight`) — drawing the
+/// random number with `draw()` only when q < 1 — and carry `flux` · `weight` / q; `None` if the photon
+/// is absorbed. A surviving photon keeps (in its largest channel) the flux it had. Exercise
+/// ch04-roulette.
+#[must_use]
+#[inline]
+pub fn roulette(flux: Vec3, weight: Vec3, draw: impl FnOnce() -> f32) -> Option<Vec3> {
+    if crate::exercises::on(crate::exercises::id::CH04_ROULETTE) {
+        return crate::exercises::ch04_roulette::roulette(flux, weight, draw);
+    }
+    // solution ch04-roulette
+    let q = weight.max_element().min(1.0);
+    if !(q > 0.0) || (q < 1.0 && draw() >= q) {
+        return None;
+    }
+    Some(flux * (weight / q))
+    // end of solution
+}
+
 /// Emits one photon: its first ray and its flux Φ_p = L_e cos θ / (P_l p_A p_ω) (per emitted photon;
 /// the map's `scale` divides by their number). `None` if the sample carries nothing.
 #[must_use]
 pub fn emit_photon(scene: &Scene, rng: &mut Rng) -> Option<(Ray, Vec3)> {
-    let (li, pick) = scene.light_distribution.sample(rng.uniform());
+    let u = rng.uniform();
+    let (li, pick) = if crate::exercises::on(crate::exercises::id::CH04_CHOOSE_LIGHT) {
+        let powers: Vec<f32> = (0..scene.lights.len()).map(|i| scene.light_pmf(i as u32)).collect();
+        choose_light(&powers, u)
+    } else {
+        scene.light_distribution.sample(u)
+    };
     let (u_pos, u_dir) = (rng.uniform2(), rng.uniform2());
     let em = scene.lights[li].sample_le(u_pos, u_dir, scene.bound_centre, scene.bound_radius)?;
     let ray = em.ray();
@@ -187,12 +227,8 @@ pub fn trace_photon(scene: &Scene, max_length: u32, kind: MapKind, rng: &mut Rng
             }
         }
         let Some(bs) = bsdf.sample(rng.uniform(), rng.uniform2(), Mode::Importance) else { return };
-        // Russian roulette that keeps the flux: survive with the largest channel of f cos / p.
-        let q = bs.weight.max_element().min(1.0);
-        if !(q > 0.0) || (q < 1.0 && rng.uniform() >= q) {
-            return;
-        }
-        flux *= bs.weight / q;
+        let Some(f) = roulette(flux, bs.weight, || rng.uniform()) else { return };
+        flux = f;
         ray = hit.spawn(bs.wi);
     }
 }

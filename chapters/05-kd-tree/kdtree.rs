@@ -44,9 +44,15 @@ const PLACED: u8 = 0x80;
 /// Photons in a subtree below which the build no longer splits into parallel tasks.
 const PARALLEL_BUILD: usize = 20_000;
 
-/// The number of nodes in the left subtree of a left-balanced tree of `n` nodes.
+/// The number of nodes in the left subtree of a left-balanced tree of `n` nodes: where the median
+/// goes, so that the tree fills every level but the last, and the last from the left, and can be
+/// stored as a heap. Exercise ch05-left-subtree.
 #[must_use]
 pub fn left_subtree_size(n: usize) -> usize {
+    if crate::exercises::on(crate::exercises::id::CH05_LEFT_SUBTREE) {
+        return crate::exercises::ch05_left_subtree::left_subtree_size(n);
+    }
+    // solution ch05-left-subtree
     if n <= 1 {
         return 0;
     }
@@ -54,6 +60,7 @@ pub fn left_subtree_size(n: usize) -> usize {
     let half = 1usize << (h - 1); // nodes of the last level under the left child, when full
     let last = n - ((1usize << h) - 1); // nodes on the last level
     (half - 1) + last.min(half)
+    // end of solution
 }
 
 impl KdTree {
@@ -172,8 +179,24 @@ impl<'a> MaxHeap<'_, 'a> {
     }
     /// Inserts; when full, replaces the farthest (the caller only pushes what is nearer than it).
     fn push(&mut self, d2: f32, p: &'a Photon) {
-        let v = &mut *self.items;
-        if v.len() < self.k {
+        heap_push(self.items, self.k, d2, p);
+    }
+}
+
+/// Inserts (`d2`, `item`) into the bounded max-heap `heap` of at most `k` items, the farthest
+/// (largest d²) at `heap[0]`: while it holds fewer than k, add it and sift it up; once full (the
+/// caller pushes only what is nearer than `heap[0]`), put it at the top in place of the farthest
+/// and sift it down. The k-nearest search of Jensen (2001, §6.3.2) keeps its candidates so.
+/// Exercise ch05-heap-push.
+#[inline]
+pub fn heap_push<T: Copy>(heap: &mut Vec<(f32, T)>, k: usize, d2: f32, item: T) {
+    if crate::exercises::on(crate::exercises::id::CH05_HEAP_PUSH) {
+        return crate::exercises::ch05_heap_push::heap_push(heap, k, d2, item);
+    }
+    // solution ch05-heap-push
+    {
+        let (v, p) = (heap, item);
+        if v.len() < k {
             v.push((d2, p));
             let mut i = v.len() - 1;
             while i > 0 {
@@ -204,6 +227,7 @@ impl<'a> MaxHeap<'_, 'a> {
             }
         }
     }
+    // end of solution
 }
 
 /// Partitions `seg` in place into its left-balanced median layout: the subtree's root at position

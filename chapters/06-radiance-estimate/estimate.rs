@@ -154,6 +154,9 @@ pub fn radiance_estimate<'m>(map: &'m SearchMap, hit: &Intersection, bsdf: &Bsdf
 /// estimate with f = f_r, or the irradiance with f = 1.
 pub fn estimate_with<'m>(map: &'m SearchMap, x: Vec3, n: Vec3, o: &EstimateOptions, scratch: &mut Vec<(f32, &'m Photon)>, f: impl Fn(Vec3) -> Vec3) -> Vec3 {
     let r2 = map.tree.nearest(x, o.k, o.max_r2, scratch);
+    let Some(kf) = o.cone else {
+        return estimate_from_photons(scratch, n, r2, o.min_photons, o.max_photon_segments, map.scale, &f);
+    };
     if scratch.len() < o.min_photons || !(r2 > 0.0) {
         return Vec3::ZERO;
     }
@@ -167,17 +170,53 @@ pub fn estimate_with<'m>(map: &'m SearchMap, x: Vec3, n: Vec3, o: &EstimateOptio
         if wi.dot(n) <= 0.0 {
             continue; // arrived from behind
         }
-        let w = match o.cone {
-            Some(kf) => 1.0 - d2.sqrt() / (kf * r),
-            None => 1.0,
-        };
-        sum += f(wi) * p.flux() * w;
+        sum += f(wi) * p.flux() * cone_filter(d2.sqrt(), r, kf).0;
     }
-    let area = match o.cone {
-        Some(kf) => (1.0 - 2.0 / (3.0 * kf)) * PI * r2,
-        None => PI * r2,
-    };
-    sum * (map.scale / area)
+    sum * (map.scale / (cone_filter(0.0, r, kf).1 * PI * r2))
+}
+
+/// The radiance estimate (Jensen 1996, eq. 7; the lecture's L_r ≈ Σ_p f_r(ω_p) Φ_p / (π r²)): the
+/// sum over the photons `found` (squared distance, photon) — leaving out those whose path is longer
+/// than `max_segments` and those that arrived from behind the surface (normal `n`, on the side
+/// the estimate is for) — of `f(ω_p)` times the photon's flux, divided by the area π r² of the disc
+/// they were found in (`r2` = r², the k-th distance) and scaled by `scale` (1 / the photons
+/// emitted). Fewer than `min_photons` found, or no disc: no estimate (zero), the lecture's rule
+/// for k < 5. Exercise ch06-radiance-estimate.
+#[must_use]
+pub fn estimate_from_photons(found: &[(f32, &Photon)], n: Vec3, r2: f32, min_photons: usize, max_segments: u32, scale: f32, f: &dyn Fn(Vec3) -> Vec3) -> Vec3 {
+    if crate::exercises::on(crate::exercises::id::CH06_RADIANCE_ESTIMATE) {
+        return crate::exercises::ch06_radiance_estimate::estimate_from_photons(found, n, r2, min_photons, max_segments, scale, f);
+    }
+    // solution ch06-radiance-estimate
+    if found.len() < min_photons || !(r2 > 0.0) {
+        return Vec3::ZERO;
+    }
+    let mut sum = Vec3::ZERO;
+    for &(_, p) in found {
+        if p.segments as u32 > max_segments {
+            continue;
+        }
+        let wi = p.from_direction();
+        if wi.dot(n) <= 0.0 {
+            continue; // arrived from behind
+        }
+        sum += f(wi) * p.flux() * 1.0;
+    }
+    sum * (scale / (PI * r2))
+    // end of solution
+}
+
+/// Jensen's cone filter (2001, §7.2.1, eqs. 7.6–7.7): a photon `d` from the query point, in a disc of
+/// radius `r`, weighs w_p = 1 − d / (k_f r); the filter's normalisation, by which the disc's area π r²
+/// is multiplied, is 1 − 2 / (3 k_f). Returns (w_p, normalisation). Exercise ch06-cone-filter.
+#[must_use]
+pub fn cone_filter(d: f32, r: f32, kf: f32) -> (f32, f32) {
+    if crate::exercises::on(crate::exercises::id::CH06_CONE_FILTER) {
+        return crate::exercises::ch06_cone_filter::cone_filter(d, r, kf);
+    }
+    // solution ch06-cone-filter
+    (1.0 - d / (kf * r), 1.0 - 2.0 / (3.0 * kf))
+    // end of solution
 }
 
 /// The end of a path followed through mirrors and glass: the first non-specular vertex.

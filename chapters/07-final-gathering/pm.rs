@@ -45,7 +45,6 @@ use crate::rng::Rng;
 use crate::scene::{Intersection, Scene};
 use glam::Vec3;
 use rayon::prelude::*;
-use std::f32::consts::FRAC_1_PI;
 
 pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "pm",
@@ -118,7 +117,7 @@ fn precompute_radiance(scene: &Scene, photons: &PhotonMapOptions, global: &Searc
             let n = if from.dot(hit.ng) >= 0.0 { hit.ng } else { -hit.ng };
             let kd = diffuse_albedo(&scene.materials[hit.material as usize].model);
             let e = estimate_with(global, hit.p, n, &o, scratch, |_| Vec3::ONE);
-            Some(Photon::new(hit.p, n, kd * FRAC_1_PI * e, 0))
+            Some(Photon::new(hit.p, n, precomputed_radiance(kd, e), 0))
         })
         .flatten()
         .collect();
@@ -173,7 +172,7 @@ impl PhotonMapping {
                 let Some(bs) = bsdf.sample(rng.uniform(), rng.uniform2(), Mode::Radiance) else { continue };
                 sum += bs.weight * self.gather(scene, settings, maps, hit.spawn(bs.wi), segments + 1, rng, scratch);
             }
-            l += sum / g as f32;
+            l += final_gather(sum, g);
         }
         l
     }
@@ -191,6 +190,33 @@ impl PhotonMapping {
         let o = EstimateOptions::from(scene, &self.photons, settings.max_length - end.segments);
         end.beta * radiance_estimate(&maps.global, &end.hit, &end.bsdf, &o, scratch)
     }
+}
+
+/// Final gathering's estimate of the indirect light (Jensen 1996; the lecture's L_i ≈ (1/N) Σ_j
+/// f_r cos θ_j L(ω_j) / p(ω_j)): `sum` = Σ_j of each gather ray's BSDF weight f_r cos θ / p times
+/// the radiance it brought back, over `rays` = N rays cast (a ray whose BSDF sample failed counts,
+/// with nothing). Exercise ch07-final-gather.
+#[must_use]
+pub fn final_gather(sum: Vec3, rays: u32) -> Vec3 {
+    if crate::exercises::on(crate::exercises::id::CH07_FINAL_GATHER) {
+        return crate::exercises::ch07_final_gather::final_gather(sum, rays);
+    }
+    // solution ch07-final-gather
+    sum / rays as f32
+    // end of solution
+}
+
+/// Christensen's (1999) precomputed radiance at a photon: the diffuse radiance a Lambertian surface
+/// of reflectance `albedo` sends out under `irradiance` E, L = (ρ / π) · E. Exercise
+/// ch07-precomputed.
+#[must_use]
+pub fn precomputed_radiance(albedo: Vec3, irradiance: Vec3) -> Vec3 {
+    if crate::exercises::on(crate::exercises::id::CH07_PRECOMPUTED) {
+        return crate::exercises::ch07_precomputed::precomputed_radiance(albedo, irradiance);
+    }
+    // solution ch07-precomputed
+    albedo * std::f32::consts::FRAC_1_PI * irradiance
+    // end of solution
 }
 
 /// The precomputed radiance nearest to `hit` with a similar normal (cos > 0.9), within `radius`.

@@ -72,14 +72,21 @@ pub const KD_TREE: OptionSpec = OptionSpec { name: "kd-tree", value: None, defau
 /// The fraction of new photons kept per pass (Hachisuka et al. 2008 use 0.7; 2/3 is common).
 pub const ALPHA: f32 = 2.0 / 3.0;
 
-/// The Knaus & Zwicker (2011) radius schedule: r_i² for iteration `i` (1-based) from r_1².
+/// The Knaus & Zwicker (2011) radius schedule: r_i² for iteration `i` (1-based) from r_1²,
+/// r_{i+1}² = r_i² (i + α) / (i + 1), so r_i² = r_1² Π_{k=1}^{i−1} (k + α) / (k + 1) (their eq. 15;
+/// computed in f64). Exercise ch08-radius-schedule.
 #[must_use]
 pub fn radius2_schedule(r1_2: f32, i: u32, alpha: f32) -> f32 {
+    if crate::exercises::on(crate::exercises::id::CH08_RADIUS_SCHEDULE) {
+        return crate::exercises::ch08_radius_schedule::radius2_schedule(r1_2, i, alpha);
+    }
+    // solution ch08-radius-schedule
     let mut r2 = r1_2 as f64;
     for k in 1..i {
         r2 *= (k as f64 + alpha as f64) / (k as f64 + 1.0);
     }
     r2 as f32
+    // end of solution
 }
 
 /// One measurement point: where a pixel's camera ray first meets a non-specular surface.
@@ -98,14 +105,27 @@ pub struct MeasurementPoint {
 /// One photon pass's update of a point, given the M photons found and their reflected flux Φ_M
 /// (Hachisuka et al. 2008, §4.2).
 pub fn update(p: &mut MeasurementPoint, m: f32, phi_m: Vec3, alpha: f32) {
-    if m <= 0.0 {
-        return;
+    (p.n, p.r2, p.tau) = ppm_update(p.n, p.r2, p.tau, m, phi_m, alpha);
+}
+
+/// The progressive photon mapping statistics after a photon pass (Hachisuka, Ogaki & Jensen 2008,
+/// §4.2, eqs. 7–11): a point with N photons so far, squared radius R² and unnormalised flux τ finds
+/// M new photons carrying (reflected) flux Φ_M; it keeps the fraction α of them,
+/// N' = N + αM, shrinks R'² = R² (N + αM) / (N + M), and τ' = (τ + Φ_M) (N + αM) / (N + M).
+/// Returns (N', R'², τ'); nothing changes when M = 0. Exercise ch08-ppm-update.
+#[must_use]
+pub fn ppm_update(n: f32, r2: f32, tau: Vec3, m: f32, phi_m: Vec3, alpha: f32) -> (f32, f32, Vec3) {
+    if crate::exercises::on(crate::exercises::id::CH08_PPM_UPDATE) {
+        return crate::exercises::ch08_ppm_update::ppm_update(n, r2, tau, m, phi_m, alpha);
     }
-    let n_new = p.n + alpha * m;
-    let shrink = n_new / (p.n + m); // (R'/R)²
-    p.r2 *= shrink;
-    p.tau = (p.tau + phi_m) * shrink;
-    p.n = n_new;
+    // solution ch08-ppm-update
+    if m <= 0.0 {
+        return (n, r2, tau);
+    }
+    let n_new = n + alpha * m;
+    let shrink = n_new / (n + m); // (R'/R)²
+    (n_new, r2 * shrink, (tau + phi_m) * shrink)
+    // end of solution
 }
 
 /// Where a photon pass's photons are searched.

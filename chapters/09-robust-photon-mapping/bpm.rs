@@ -51,6 +51,7 @@ use crate::options::{require, OptionSpec, Options};
 use crate::record::{self, Join};
 use crate::render::{for_each_pixel_splatting, Algorithm, AlgorithmEntry, Settings};
 use crate::rng::Rng;
+use crate::sampling::Heuristic;
 use crate::scene::{Intersection, Scene};
 use glam::{Vec2, Vec3};
 use std::f32::consts::PI;
@@ -118,6 +119,10 @@ impl LightVertices {
         let h = ctx.heuristic;
         let ns = bsdf.shading_normal();
         let mut sum = Vec3::ZERO;
+        // With exercise ch09-merge-contribution switched on, each merge's share as the student's
+        // function gives it, normalised.
+        let mut normalised = Vec3::ZERO;
+        let student = crate::exercises::on(crate::exercises::id::CH09_MERGE_CONTRIBUTION);
         let norm = PI * self.r2 * ctx.light_paths;
         let mut visit = |y: &MergeVertex| {
             if y.length() + j > max {
@@ -136,16 +141,56 @@ impl LightVertices {
             }
             // tech. rep. (38): the techniques on the light side of this merge (connections, then
             // merges at y_{i−1}, …); (39) on the camera side; (37) the weight.
-            let w_light = y.d_vcm * ctx.vc_weight + y.d_vm * h.mis(q * e.pdf_w);
-            let w_camera = mis.d_vcm * ctx.vc_weight + mis.d_vm * h.mis(q * e.pdf_rev_w);
-            let w = 1.0 / (w_light + 1.0 + w_camera);
+            let w = merge_weight(h, y.d_vcm, y.d_vm, mis.d_vcm, mis.d_vm, q * e.pdf_w, q * e.pdf_rev_w, ctx.vc_weight);
             let y_beta = y.beta();
-            sum += y_beta * e.f_cos * (w / cos);
+            if student {
+                normalised += merge_contribution(y_beta, e.f_cos, cos, w, self.r2, ctx.light_paths);
+            } else {
+                sum += y_beta * e.f_cos * (w / cos);
+            }
             record::camera_join(Join::Merge, y.length() + 1, j + 1, y.position, hit.p, None, w, beta * y_beta * e.f_cos * (w / (cos * norm)));
         };
         self.within(hit.p, |y| visit(y));
+        if student {
+            return beta * normalised;
+        }
         beta * (sum / norm)
     }
+}
+
+/// The MIS weight of merging camera vertex z_j with light vertex y_i (tech. rep. (37)–(39)):
+/// w = 1 / (w_light + 1 + w_camera), w_light = d_vcm^y · vc_weight + d_vm^y · Mis(p_ω), the
+/// techniques on the light side (connections, merges at y_{i−1}, …), p_ω the camera vertex's BSDF
+/// density toward y_{i−1} (with Russian roulette); w_camera the same on the camera side with the
+/// reverse density. `vc_weight` = Mis(1/η_VCM), 0 without connections (chapter 9). Exercise
+/// ch09-merge-weight.
+#[must_use]
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn merge_weight(heuristic: Heuristic, light_d_vcm: f32, light_d_vm: f32, camera_d_vcm: f32, camera_d_vm: f32, pdf_w: f32, pdf_rev_w: f32, vc_weight: f32) -> f32 {
+    if crate::exercises::on(crate::exercises::id::CH09_MERGE_WEIGHT) {
+        return crate::exercises::ch09_merge_weight::merge_weight(heuristic, light_d_vcm, light_d_vm, camera_d_vcm, camera_d_vm, pdf_w, pdf_rev_w, vc_weight);
+    }
+    // solution ch09-merge-weight
+    let w_light = light_d_vcm * vc_weight + light_d_vm * heuristic.mis(pdf_w);
+    let w_camera = camera_d_vcm * vc_weight + camera_d_vm * heuristic.mis(pdf_rev_w);
+    1.0 / (w_light + 1.0 + w_camera)
+    // end of solution
+}
+
+/// What one merge adds (before the camera subpath's throughput): the light vertex's throughput β
+/// times the camera vertex's BSDF toward it f_r = `f_cos` / |cos θ| (the photon's flux already holds
+/// the cosine), times its MIS weight, over the disc's area and the light paths, π r² N_light
+/// (Georgiev et al. 2012, eq. 10; the radiance estimate of chapter 6). Exercise
+/// ch09-merge-contribution.
+#[must_use]
+pub fn merge_contribution(light_beta: Vec3, f_cos: Vec3, cos: f32, weight: f32, r2: f32, light_paths: f32) -> Vec3 {
+    if crate::exercises::on(crate::exercises::id::CH09_MERGE_CONTRIBUTION) {
+        return crate::exercises::ch09_merge_contribution::merge_contribution(light_beta, f_cos, cos, weight, r2, light_paths);
+    }
+    // solution ch09-merge-contribution
+    light_beta * f_cos * (weight / cos) / (PI * r2 * light_paths)
+    // end of solution
 }
 
 // ---------------------------------------------------------------------------------------------

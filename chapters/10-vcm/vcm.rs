@@ -52,9 +52,9 @@ use crate::options::{require, OptionSpec};
 use crate::record::{self, Join, Side};
 use crate::render::{for_each_pixel_splatting, Algorithm, AlgorithmEntry, Settings};
 use crate::rng::Rng;
+use crate::sampling::Heuristic;
 use crate::scene::Scene;
 use glam::{Vec2, Vec3};
-use std::f32::consts::PI;
 
 pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "vcm",
@@ -175,21 +175,31 @@ impl Vcm {
     }
 }
 
+/// VCM's MIS constants for an iteration of radius r (`r2` = r²) and `light_paths` light subpaths
+/// (tech. rep. (20)): η_VCM = π r² N_light; `vm_weight` = Mis(η_VCM) if merging is on (else 0),
+/// `vc_weight` = Mis(1/η_VCM) if merging and connections are both on (else 0), Mis(x) = x^β for the
+/// heuristic. Returns (vm_weight, vc_weight). Exercise ch10-mis-constants.
+#[must_use]
+pub fn mis_constants(heuristic: Heuristic, r2: f32, light_paths: f32, merging: bool, connections: bool) -> (f32, f32) {
+    if crate::exercises::on(crate::exercises::id::CH10_MIS_CONSTANTS) {
+        return crate::exercises::ch10_mis_constants::mis_constants(heuristic, r2, light_paths, merging, connections);
+    }
+    // solution ch10-mis-constants
+    let eta = std::f32::consts::PI * r2 * light_paths;
+    let on = |yes: bool, x: f32| if yes { heuristic.mis(x) } else { 0.0 };
+    (on(merging, eta), on(merging && connections, 1.0 / eta))
+    // end of solution
+}
+
 impl Algorithm for Vcm {
     fn iteration(&self, scene: &Scene, settings: &Settings, iteration: u32, frame: &mut Frame) {
         let pixels = u64::from(frame.width * frame.height);
         let n_light = pixels as f32;
         // This iteration's radius and MIS constants (tech. rep. (20)).
         let r2 = merge_radius2(scene, self.merge_radius, iteration);
-        let eta = PI * r2 * n_light;
         let h = settings.heuristic;
-        let on = |yes: bool, x: f32| if yes { h.mis(x) } else { 0.0 };
-        let ctx = MisContext {
-            heuristic: h,
-            light_paths: n_light,
-            vm_weight: on(self.merge, eta),
-            vc_weight: on(self.merge && self.connections, 1.0 / eta),
-        };
+        let (vm_weight, vc_weight) = mis_constants(h, r2, n_light, self.merge, self.connections);
+        let ctx = MisContext { heuristic: h, light_paths: n_light, vm_weight, vc_weight };
 
         // 1–2. Light subpaths, one per pixel, with their t = 1 splats; their vertices searchable.
         let max = settings.max_length;
