@@ -14,10 +14,13 @@ use glam::Vec3;
 /// for the photon's incoming direction `photon.from_direction()`) times its flux `photon.flux()`,
 /// and divide by the disc's area. Leave out photons that arrived from behind the surface and
 /// those whose path is longer than `max_segments` (`photon.segments`). With fewer than
-/// `min_photons` found, or no disc, give no estimate (zero).
+/// `min_photons` found, or no disc, give no estimate (zero). With `cone` = Some(k_f), weigh each
+/// photon by `crate::chapters::estimate::cone_filter(d, r, k_f).0` and multiply the area by its
+/// `.1` (exercise ch06-cone-filter).
 ///
 /// The lecture's formula: L_r(x, ω) ≈ Σ_p f_r(x, ω_p, ω) ΔΦ_p / (π r²) (Jensen 1996, eq. 7); no estimate for k < 5 (lecture)
 #[allow(unused_variables)]
-pub fn estimate_from_photons(found: &[(f32, &Photon)], n: Vec3, r2: f32, min_photons: usize, max_segments: u32, scale: f32, f: &dyn Fn(Vec3) -> Vec3) -> Vec3 {
+#[allow(clippy::too_many_arguments)]
+pub fn estimate_from_photons(found: &[(f32, &Photon)], n: Vec3, r2: f32, min_photons: usize, max_segments: u32, scale: f32, cone: Option<f32>, f: &dyn Fn(Vec3) -> Vec3) -> Vec3 {
     todo!("exercise ch06-radiance-estimate: write this function")
 }

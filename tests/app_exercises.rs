@@ -286,7 +286,8 @@ fn knn_wrong(x: &[f64], kind: u32) -> Vec<f64> {
 fn estimate_wrong(x: &[f64], kind: u32) -> Vec<f64> {
     let n = [x[0], x[1], x[2]];
     let (r2, min, max, scale) = (x[3], x[4] as usize, x[5], x[6]);
-    let photons: Vec<&[f64]> = x[10..].chunks(8).collect();
+    let photons: Vec<&[f64]> = x[11..].chunks(8).collect();
+    let cone = x[10];
     if kind != 3 && (photons.len() < min || !(r2 > 0.0)) {
         return vec![0.0; 3];
     }
@@ -301,11 +302,13 @@ fn estimate_wrong(x: &[f64], kind: u32) -> Vec<f64> {
         if kind != 2 && f64::from(from.x) * n[0] + f64::from(from.y) * n[1] + f64::from(from.z) * n[2] <= 0.0 {
             continue;
         }
+        let w = if cone > 0.0 { 1.0 - f64::from(p[0] as f32).sqrt() / (cone * r2.sqrt()) } else { 1.0 };
         for c in 0..3 {
-            sum[c] += x[7 + c] * f64::from(flux[c]);
+            sum[c] += x[7 + c] * f64::from(flux[c]) * w;
         }
     }
-    let area = match kind {
+    let norm = if cone > 0.0 { 1.0 - 2.0 / (3.0 * cone) } else { 1.0 };
+    let area = norm * match kind {
         0 => r2,
         1 => std::f64::consts::PI * r2.sqrt(),
         _ => std::f64::consts::PI * r2,

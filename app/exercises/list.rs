@@ -551,8 +551,8 @@ pub static EXERCISES: [Exercise; 20] = [
         title: "the radiance estimate",
         file: "exercises/ch06_radiance_estimate.rs",
         uses: "use crate::chapters::photons::Photon;\nuse glam::Vec3;",
-        doc: "The photon map's radiance estimate at a surface point: `found` holds the photons found\n(squared distance, photon), `n` is the surface normal on the side the estimate is for,\n`r2` = r² the squared radius of the disc they were found in, `scale` the factor every photon's\nstored flux is multiplied by (1 / photons emitted). Sum, over the photons, `f(ω_p)` (the BSDF\nfor the photon's incoming direction `photon.from_direction()`) times its flux `photon.flux()`,\nand divide by the disc's area. Leave out photons that arrived from behind the surface and\nthose whose path is longer than `max_segments` (`photon.segments`). With fewer than\n`min_photons` found, or no disc, give no estimate (zero).",
-        signature: "pub fn estimate_from_photons(found: &[(f32, &Photon)], n: Vec3, r2: f32, min_photons: usize, max_segments: u32, scale: f32, f: &dyn Fn(Vec3) -> Vec3) -> Vec3",
+        doc: "The photon map's radiance estimate at a surface point: `found` holds the photons found\n(squared distance, photon), `n` is the surface normal on the side the estimate is for,\n`r2` = r² the squared radius of the disc they were found in, `scale` the factor every photon's\nstored flux is multiplied by (1 / photons emitted). Sum, over the photons, `f(ω_p)` (the BSDF\nfor the photon's incoming direction `photon.from_direction()`) times its flux `photon.flux()`,\nand divide by the disc's area. Leave out photons that arrived from behind the surface and\nthose whose path is longer than `max_segments` (`photon.segments`). With fewer than\n`min_photons` found, or no disc, give no estimate (zero). With `cone` = Some(k_f), weigh each\nphoton by `crate::chapters::estimate::cone_filter(d, r, k_f).0` and multiply the area by its\n`.1` (exercise ch06-cone-filter).",
+        signature: "#[allow(clippy::too_many_arguments)]\npub fn estimate_from_photons(found: &[(f32, &Photon)], n: Vec3, r2: f32, min_photons: usize, max_segments: u32, scale: f32, cone: Option<f32>, f: &dyn Fn(Vec3) -> Vec3) -> Vec3",
         formula: "L_r(x, ω) ≈ Σ_p f_r(x, ω_p, ω) ΔΦ_p / (π r²) (Jensen 1996, eq. 7); no estimate for k < 5 (lecture)",
         hints: &[
             "The disc's area is π r², and `r2` is already r².",
@@ -561,12 +561,12 @@ pub static EXERCISES: [Exercise; 20] = [
         ],
         algo: "pm-direct",
         inputs: "the photons found around points of cornell-box.toml's floor and walls (k = 3, 20 and 50), with a diffuse BSDF",
-        input_names: &["n.x", "n.y", "n.z", "r2", "min_photons", "max_segments", "scale", "f.r", "f.g", "f.b", "photons: d², from.xyz, flux.rgb, segments …"],
+        input_names: &["n.x", "n.y", "n.z", "r2", "min_photons", "max_segments", "scale", "f.r", "f.g", "f.b", "cone k_f (0: none)", "photons: d², from.xyz, flux.rgb, segments …"],
         output_names: &["r", "g", "b"],
         check: Check::Cases { relative: 1e-4, absolute: 1e-12 },
         partner: None,
-        student: |x| estimate_run(x, |fd, n, r2, min, max, scale, fr| ex::ch06_radiance_estimate::estimate_from_photons(fd, n, r2, min, max, scale, fr)),
-        reference: |x| estimate_run(x, |fd, n, r2, min, max, scale, fr| chapters::estimate::estimate_from_photons(fd, n, r2, min, max, scale, fr)),
+        student: |x| estimate_run(x, |fd, n, r2, min, max, scale, cone, fr| ex::ch06_radiance_estimate::estimate_from_photons(fd, n, r2, min, max, scale, cone, fr)),
+        reference: |x| estimate_run(x, |fd, n, r2, min, max, scale, cone, fr| chapters::estimate::estimate_from_photons(fd, n, r2, min, max, scale, cone, fr)),
         generate: || {
             let s = cornell();
             let ps = crate::chapters::photons::PhotonSettings { global: 20_000, caustic: 0, max_length: 9, seed: 3, iteration: 0 };
@@ -578,7 +578,7 @@ pub static EXERCISES: [Exercise; 20] = [
                 let k = [3, 20, 50][i % 3];
                 let r2 = tree.nearest(hit.p, k, 0.04 * s.bound_radius * s.bound_radius, &mut found);
                 let n = if i % 4 == 3 { -hit.facing_normal() } else { hit.facing_normal() };
-                let mut x = vec![f64::from(n.x), f64::from(n.y), f64::from(n.z), f64::from(r2), 5.0, [9.0, 2.0][i % 2], f64::from(map.scale), 0.25, 0.2, 0.15];
+                let mut x = vec![f64::from(n.x), f64::from(n.y), f64::from(n.z), f64::from(r2), 5.0, [9.0, 2.0][i % 2], f64::from(map.scale), 0.25, 0.2, 0.15, [0.0, 0.0, 1.1][i % 3]];
                 for (d2, p) in &found {
                     x.extend([f64::from(*d2)]);
                     x.extend(n3(p.from_direction()));
@@ -593,7 +593,7 @@ pub static EXERCISES: [Exercise; 20] = [
             Mistake { hint: INVERSE_PI, test: |_, g, e| scaled(g, e, PI) || scaled(g, e, 1.0 / PI) },
             Mistake { hint: "r instead of r²: the disc's area is π r², and `r2` is already squared", test: |x, g, e| scaled(g, e, x[3].sqrt()) || scaled(g, e, 1.0 / x[3].sqrt()) || scaled(g, e, x[3]) },
             Mistake { hint: "photons from behind the surface counted: skip those with from · n ≤ 0", test: |_, g, e| g.iter().zip(e).all(|(a, b)| *a >= *b) && g.iter().zip(e).any(|(a, b)| *a > *b * (1.0 + 1e-3)) },
-            Mistake { hint: "the k < 5 rule: with fewer than `min_photons` photons found there is no estimate (zero)", test: |x, g, e| (((x.len() - 10) / 8) as f64) < x[4] && e.iter().all(|v| *v == 0.0) && g.iter().any(|v| *v != 0.0) },
+            Mistake { hint: "the k < 5 rule: with fewer than `min_photons` photons found there is no estimate (zero)", test: |x, g, e| (((x.len() - 11) / 8) as f64) < x[4] && e.iter().all(|v| *v == 0.0) && g.iter().any(|v| *v != 0.0) },
         ],
     },
     Exercise {
@@ -992,18 +992,19 @@ fn knn_run(x: &[f64], push: impl Fn(&mut Vec<(f32, u32)>, usize, f32, u32)) -> V
     kept
 }
 
-type EstimateFn = fn(&[(f32, &crate::chapters::photons::Photon)], Vec3, f32, usize, u32, f32, &dyn Fn(Vec3) -> Vec3) -> Vec3;
+type EstimateFn = fn(&[(f32, &crate::chapters::photons::Photon)], Vec3, f32, usize, u32, f32, Option<f32>, &dyn Fn(Vec3) -> Vec3) -> Vec3;
 
 /// Runs a radiance estimate on the photons of the input (see the exercise's input names).
 fn estimate_run(x: &[f64], est: EstimateFn) -> Vec<f64> {
     use crate::chapters::photons::Photon;
     let n = v3(&x[0..3]);
     let fr = v3(&x[7..10]);
-    let photons: Vec<(f32, Photon)> = x[10..]
+    let cone = (x[10] > 0.0).then_some(x[10] as f32);
+    let photons: Vec<(f32, Photon)> = x[11..]
         .chunks(8)
         .filter(|c| c.len() == 8)
         .map(|c| (c[0] as f32, Photon::new(Vec3::ZERO, v3(&c[1..4]), v3(&c[4..7]), c[7] as u32)))
         .collect();
     let found: Vec<(f32, &Photon)> = photons.iter().map(|(d, p)| (*d, p)).collect();
-    three(est(&found, n, f(x[3]), x[4] as usize, x[5] as u32, f(x[6]), &|_| fr))
+    three(est(&found, n, f(x[3]), x[4] as usize, x[5] as u32, f(x[6]), cone, &|_| fr))
 }

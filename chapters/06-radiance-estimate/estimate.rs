@@ -154,25 +154,7 @@ pub fn radiance_estimate<'m>(map: &'m SearchMap, hit: &Intersection, bsdf: &Bsdf
 /// estimate with f = f_r, or the irradiance with f = 1.
 pub fn estimate_with<'m>(map: &'m SearchMap, x: Vec3, n: Vec3, o: &EstimateOptions, scratch: &mut Vec<(f32, &'m Photon)>, f: impl Fn(Vec3) -> Vec3) -> Vec3 {
     let r2 = map.tree.nearest(x, o.k, o.max_r2, scratch);
-    let Some(kf) = o.cone else {
-        return estimate_from_photons(scratch, n, r2, o.min_photons, o.max_photon_segments, map.scale, &f);
-    };
-    if scratch.len() < o.min_photons || !(r2 > 0.0) {
-        return Vec3::ZERO;
-    }
-    let r = r2.sqrt();
-    let mut sum = Vec3::ZERO;
-    for &(d2, p) in scratch.iter() {
-        if p.segments as u32 > o.max_photon_segments {
-            continue;
-        }
-        let wi = p.from_direction();
-        if wi.dot(n) <= 0.0 {
-            continue; // arrived from behind
-        }
-        sum += f(wi) * p.flux() * cone_filter(d2.sqrt(), r, kf).0;
-    }
-    sum * (map.scale / (cone_filter(0.0, r, kf).1 * PI * r2))
+    estimate_from_photons(scratch, n, r2, o.min_photons, o.max_photon_segments, map.scale, o.cone, &f)
 }
 
 /// The radiance estimate (Jensen 1996, eq. 7; the lecture's L_r ≈ Σ_p f_r(ω_p) Φ_p / (π r²)): the
@@ -181,18 +163,22 @@ pub fn estimate_with<'m>(map: &'m SearchMap, x: Vec3, n: Vec3, o: &EstimateOptio
 /// the estimate is for) — of `f(ω_p)` times the photon's flux, divided by the area π r² of the disc
 /// they were found in (`r2` = r², the k-th distance) and scaled by `scale` (1 / the photons
 /// emitted). Fewer than `min_photons` found, or no disc: no estimate (zero), the lecture's rule
-/// for k < 5. Exercise ch06-radiance-estimate.
+/// for k < 5. With Jensen's cone filter (`cone` = Some(k_f)), each photon is weighed by
+/// [`cone_filter`]'s weight and the area multiplied by its normalisation. Exercise
+/// ch06-radiance-estimate.
 #[must_use]
-pub fn estimate_from_photons(found: &[(f32, &Photon)], n: Vec3, r2: f32, min_photons: usize, max_segments: u32, scale: f32, f: &dyn Fn(Vec3) -> Vec3) -> Vec3 {
+#[allow(clippy::too_many_arguments)]
+pub fn estimate_from_photons(found: &[(f32, &Photon)], n: Vec3, r2: f32, min_photons: usize, max_segments: u32, scale: f32, cone: Option<f32>, f: &dyn Fn(Vec3) -> Vec3) -> Vec3 {
     if crate::exercises::on(crate::exercises::id::CH06_RADIANCE_ESTIMATE) {
-        return crate::exercises::ch06_radiance_estimate::estimate_from_photons(found, n, r2, min_photons, max_segments, scale, f);
+        return crate::exercises::ch06_radiance_estimate::estimate_from_photons(found, n, r2, min_photons, max_segments, scale, cone, f);
     }
     // solution ch06-radiance-estimate
     if found.len() < min_photons || !(r2 > 0.0) {
         return Vec3::ZERO;
     }
+    let r = r2.sqrt();
     let mut sum = Vec3::ZERO;
-    for &(_, p) in found {
+    for &(d2, p) in found {
         if p.segments as u32 > max_segments {
             continue;
         }
@@ -200,9 +186,17 @@ pub fn estimate_from_photons(found: &[(f32, &Photon)], n: Vec3, r2: f32, min_pho
         if wi.dot(n) <= 0.0 {
             continue; // arrived from behind
         }
-        sum += f(wi) * p.flux() * 1.0;
+        let w = match cone {
+            Some(kf) => cone_filter(d2.sqrt(), r, kf).0,
+            None => 1.0,
+        };
+        sum += f(wi) * p.flux() * w;
     }
-    sum * (scale / (PI * r2))
+    let area = match cone {
+        Some(kf) => cone_filter(0.0, r, kf).1 * PI * r2,
+        None => PI * r2,
+    };
+    sum * (scale / area)
     // end of solution
 }
 
