@@ -50,16 +50,17 @@ fn expected_values_are_the_references() {
 }
 
 /// The reference images of the exercises' pictures are the reference's renders, bit for bit
-/// (written when missing).
+/// (`CESTA_UPDATE_EXPECTED=1` writes them anew).
 #[test]
 fn reference_pictures_are_the_references() {
     let _turn = turn();
     for e in &EXERCISES {
         let img = cesta::app::exercises::reference_picture(e).unwrap();
         let path = cesta::app::exercises::picture_reference_path(e);
-        if !path.exists() {
+        if std::env::var_os("CESTA_UPDATE_EXPECTED").is_some() {
             img.save(&path).unwrap();
         }
+        assert!(path.exists(), "{}: the reference picture {} is missing (CESTA_UPDATE_EXPECTED=1 writes it)", e.id, path.display());
         let committed = cesta::film::Image::load(&path).unwrap();
         assert_eq!(committed.pixels, img.pixels, "{}: the committed picture is not the reference's render", e.id);
     }

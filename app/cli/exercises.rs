@@ -308,11 +308,14 @@ fn export(dir: &Path) -> i32 {
     0
 }
 
-/// Teacher mode: every folder of `dir` is a student's copy; each is built and graded in turn (one
-/// build folder shared, so only the course itself compiles again).
+/// Teacher mode: every folder of `dir` is a student's copy of the course. Their exercise files
+/// (only those: the rest of the course is the teacher's) are put in turn into one hand-out copy in
+/// `dir/.cesta-grading-copy`, which is built and graded; one build folder serves all, so only the
+/// course itself compiles again for each student.
 fn teacher(dir: &Path) -> i32 {
     let mut students: Vec<PathBuf> = match std::fs::read_dir(dir) {
-        Ok(d) => d.flatten().map(|e| e.path()).filter(|p| p.join("Cargo.toml").is_file()).collect(),
+        // Every folder with a copy of the course, less the grader's own (`.cesta-grading-…`).
+        Ok(d) => d.flatten().map(|e| e.path()).filter(|p| p.join("Cargo.toml").is_file() && !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.'))).collect(),
         Err(e) => {
             eprintln!("error: --submissions {}: {e}", dir.display());
             return EXIT_BAD_INPUT;
@@ -324,13 +327,26 @@ fn teacher(dir: &Path) -> i32 {
         return EXIT_BAD_INPUT;
     }
     let target = dir.join(".cesta-grading-target");
+    let copy = dir.join(".cesta-grading-copy");
+    if !copy.join("Cargo.toml").is_file() && export(&copy) != 0 {
+        return 1;
+    }
     let mut rows: Vec<(String, Vec<(String, String, String)>)> = Vec::new();
     for s in &students {
         let name = s.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
         eprintln!("grading {name} …");
+        // The student's exercise files into the copy (a missing one: the stub). Written anew, so
+        // that cargo sees them changed even where two students handed in the same text.
+        for e in &EXERCISES {
+            let text = std::fs::read_to_string(s.join(e.file)).unwrap_or_else(|_| e.stub());
+            if let Err(x) = std::fs::write(copy.join(e.file), text) {
+                eprintln!("error: {}: {x}", copy.join(e.file).display());
+                return 1;
+            }
+        }
         let out = std::process::Command::new("cargo")
             .args(["run", "--release", "--quiet", "--manifest-path"])
-            .arg(s.join("Cargo.toml"))
+            .arg(copy.join("Cargo.toml"))
             .args(["--", "grade", "--all", "--csv"])
             .env("CARGO_TARGET_DIR", &target)
             .output();

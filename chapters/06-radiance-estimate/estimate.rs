@@ -44,7 +44,6 @@ use crate::render::{for_each_pixel_splatting, Algorithm, AlgorithmEntry, Setting
 use crate::rng::Rng;
 use crate::scene::{Intersection, Scene};
 use glam::Vec3;
-use std::f32::consts::PI;
 
 pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "pm-direct",
@@ -193,8 +192,8 @@ pub fn estimate_from_photons(found: &[(f32, &Photon)], n: Vec3, r2: f32, min_pho
         sum += f(wi) * p.flux() * w;
     }
     let area = match cone {
-        Some(kf) => cone_filter(0.0, r, kf).1 * PI * r2,
-        None => PI * r2,
+        Some(kf) => cone_filter(0.0, r, kf).1 * std::f32::consts::PI * r2,
+        None => std::f32::consts::PI * r2,
     };
     sum * (scale / area)
     // end of solution
