@@ -154,6 +154,7 @@ pub fn peak_memory_mb() -> Option<f64> {
 ///
 /// # Errors
 /// An algorithm that refuses the settings (a path length beyond its limit).
+#[allow(clippy::double_must_use)]
 pub fn run_against_clock(scene: &Scene, entry: &'static AlgorithmEntry, settings: &Settings, seconds: f64, threads: usize, reference: &Image) -> Result<Run, String> {
     let algo = entry.build(scene, settings, &crate::options::Options::new())?;
     reset_peak_memory();

@@ -65,7 +65,7 @@ fn main() {
     let (t_skip, m_skip) = time(&specular, &with(false), 16);
     let (t_full, m_full) = time(&specular, &with(true), 16);
     println!("bdpt, specular furnace: light subpaths {t_full:.4} s/iteration (mean {m_full:.4}), skipped {t_skip:.4} s/iteration (mean {m_skip:.4}): {:.2}× faster", t_full / t_skip);
-    let vcm = |light_subpaths| Vcm { bdpt: with(light_subpaths), merge: true, kd_tree: false, skipped_merging: false };
+    let vcm = |light_subpaths| Vcm { bdpt: with(light_subpaths), connections: true, merge: true, merge_radius, kd_tree: false, skipped_merging: false };
     let (t_skip, m_skip) = time(&specular, &vcm(false), 16);
     let (t_full, m_full) = time(&specular, &vcm(true), 16);
     println!("vcm, specular furnace: light subpaths {t_full:.4} s/iteration (mean {m_full:.4}), skipped {t_skip:.4} s/iteration (mean {m_skip:.4}): {:.2}× faster", t_full / t_skip);

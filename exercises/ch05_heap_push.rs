@@ -12,6 +12,7 @@
 ///
 /// The lecture's formula: a binary max-heap on d² of size ≤ k (Jensen 2001, §6.3.2, `locate_photons`)
 #[allow(unused_variables)]
+#[allow(clippy::ptr_arg)] // it grows
 pub fn heap_push<T: Copy>(heap: &mut Vec<(f32, T)>, k: usize, d2: f32, item: T) {
     todo!("exercise ch05-heap-push: write this function")
 }

@@ -71,8 +71,11 @@ pub struct AlgorithmEntry {
     /// The options the algorithm reads beyond [`Settings`], with their defaults.
     pub options: &'static [&'static OptionSpec],
     /// Prepares the algorithm for a scene, reading and checking its options.
-    pub new: fn(&Scene, &Settings, &Options) -> Result<Box<dyn Algorithm>, String>,
+    pub new: NewAlgorithm,
 }
+
+/// How an [`AlgorithmEntry`] makes its algorithm: for a scene, the settings and its options.
+pub type NewAlgorithm = fn(&Scene, &Settings, &Options) -> Result<Box<dyn Algorithm>, String>;
 
 impl AlgorithmEntry {
     /// The algorithm for `scene`, with `options` (each checked to be one of its own).

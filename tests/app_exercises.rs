@@ -3,6 +3,9 @@
 //! fail, each with its hint; correct variants written differently pass; the stochastic check's
 //! false-rejection rate is measured on the reference; a hand-out keeps no solution.
 
+// `!(x > 0.0)` on purpose, as in the renderer: true for NaN too.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use cesta::app::exercises::{grade_with, Case, Exercise, Status, EXERCISES, FALSE_REJECTION};
 
 fn exercise(id: &str) -> &'static Exercise {
@@ -89,7 +92,7 @@ fn stubs_are_the_committed_files_and_grade_as_not_started() {
         let text = std::fs::read_to_string(&path).unwrap_or_else(|x| panic!("{}: {x}", path.display()));
         assert_eq!(text, e.stub(), "{}: the committed exercise file is not its stub (`cesta exercises reset --all`)", e.file);
         assert!(matches!(quiet(|| grade_with(e, &e.student, 1)), Status::NotStarted), "{}: the stub must grade as not started", e.id);
-        assert!(e.hints.len() >= 1 && !e.formula.is_empty() && e.mistakes.len() >= 1, "{}", e.id);
+        assert!(!e.hints.is_empty() && !e.formula.is_empty() && !e.mistakes.is_empty(), "{}", e.id);
     }
 }
 
@@ -126,8 +129,6 @@ fn h(x: f64) -> f64 {
 
 /// Wrong variants of each exercise, flat (numbers in, numbers out), with the hint each must get.
 fn wrong_variants() -> Vec<(&'static str, &'static str, Flat, &'static str)> {
-    let v3 = |x: &[f64], f: &dyn Fn(usize) -> f64| (0..3).map(|c| f(c)).collect::<Vec<f64>>().into_iter().zip(x).map(|(a, _)| a).collect::<Vec<f64>>();
-    let _ = v3;
     vec![
         // ch01-mis-weight
         ("ch01-mis-weight", "fixed at 0.5", Box::new(|_| vec![0.5]), "fixed at 0.5"),
@@ -379,7 +380,7 @@ fn correct_variants_written_differently_pass() {
         ("ch04-choose-light", Box::new(|x| { let (i, p) = choose(x, true); vec![i as f64, p] })),
         ("ch08-ppm-update", Box::new(|x| { if x[5] <= 0.0 { return x[0..5].to_vec(); } let keep = x[9] * x[5]; let ratio = 1.0 - (x[5] - keep) / (x[0] + x[5]); [&[x[0] + keep, x[1] * ratio][..], &(0..3).map(|c| x[2 + c] * ratio + x[6 + c] * ratio).collect::<Vec<_>>()].concat() })),
         ("ch03-mis-scatter", Box::new(scatter_ok)),
-        ("ch05-left-subtree", Box::new(|x| { let n = x[0] as usize; if n <= 1 { return vec![0.0]; } let mut full = 1; while 2 * full + 1 <= n { full = 2 * full + 1; } let last = n - full; let half = full.div_ceil(2); vec![((full - 1) / 2 + last.min(half)) as f64] })),
+        ("ch05-left-subtree", Box::new(|x| { let n = x[0] as usize; if n <= 1 { return vec![0.0]; } let mut full = 1; while 2 * full < n { full = 2 * full + 1; } let last = n - full; let half = full.div_ceil(2); vec![((full - 1) / 2 + last.min(half)) as f64] })),
     ];
     for (id, f) in &variants {
         let e = exercise(id);

@@ -91,7 +91,7 @@ fn furnace_single_segment_is_emission_only() {
 fn balance_heuristic_is_unbiased_too() {
     let text = sphere_scene(0.5, 1.0, None);
     let scene = scene_from(&text);
-    let settings = cesta::render::Settings { max_length: 10, heuristic: cesta::sampling::Heuristic::Balance, seed: 3, ..Default::default() };
+    let settings = cesta::render::Settings { max_length: 10, heuristic: cesta::sampling::Heuristic::Balance, seed: 3 };
     for algo in ["pt", "bdpt"] {
         let img = render_settings(&scene, algo, 16, &settings, &Options::new(), 0);
         let (m, se) = mean_and_stderr(&img);

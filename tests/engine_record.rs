@@ -101,7 +101,7 @@ fn recorded_bdpt_weights_are_the_direct_weights_of_the_recorded_vertices() {
         ("cornell-large-mirror-ceiling.toml", cesta::sampling::Heuristic::Power),
     ] {
         let scene = shipped(scene_name, Some((24, 24)));
-        let settings = Settings { seed: 9, max_length: 6, heuristic, ..Settings::default() };
+        let settings = Settings { seed: 9, max_length: 6, heuristic };
         let n = (scene.camera.width * scene.camera.height) as u64;
         let a = cesta::chapters::find("bdpt").unwrap().with_defaults(&scene, &settings);
         let (_, events) = recorded_render(&scene, a.as_ref(), &settings, 1, 0..n);

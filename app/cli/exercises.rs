@@ -331,7 +331,8 @@ fn teacher(dir: &Path) -> i32 {
     if !copy.join("Cargo.toml").is_file() && export(&copy) != 0 {
         return 1;
     }
-    let mut rows: Vec<(String, Vec<(String, String, String)>)> = Vec::new();
+    // Per student: (exercise, status, message) for each exercise.
+    let mut rows: Vec<Graded> = Vec::new();
     for s in &students {
         let name = s.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
         eprintln!("grading {name} …");
@@ -398,6 +399,9 @@ fn teacher(dir: &Path) -> i32 {
     println!("graded {} students: {} and {}", rows.len(), dir.join("grades.csv").display(), dir.join("grades.html").display());
     0
 }
+
+/// One student's grades: their name, and (exercise, status, message) for each exercise.
+type Graded = (String, Vec<(String, String, String)>);
 
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")

@@ -36,6 +36,10 @@ fn mis_of(x: &[f64]) -> SubpathMis {
     SubpathMis { d_vcm: f(x[0]), d_vc: f(x[1]), d_vm: f(x[2]) }
 }
 
+/// One real subpath state: the heuristic, the MIS sums on arrival, the forward and reverse
+/// densities, |cos| out, whether the vertex is specular, and (vm_weight, vc_weight).
+type SubpathState = (Heuristic, SubpathMis, f32, f32, f32, bool, f32, f32);
+
 /// A deterministic stream of numbers in [0, 1) for the generators (a Weyl sequence).
 fn weyl(i: usize, k: u32) -> f32 {
     ((i as f64 + 0.5) * (0.618_033_988_75 + f64::from(k) * 0.414_213_562_37)).fract() as f32
@@ -57,7 +61,7 @@ fn vcm_constants(s: &Scene, h: Heuristic) -> (f32, f32) {
 /// Real subpath states: camera subpaths through the Cornell boxes, three bounces each, at every
 /// vertex (MIS sums on arrival, forward and reverse densities with roulette, |cos| out, delta),
 /// with VCM's constants or BDPT's.
-fn subpath_states() -> Vec<(Heuristic, SubpathMis, f32, f32, f32, bool, f32, f32)> {
+fn subpath_states() -> Vec<SubpathState> {
     let mut out = Vec::new();
     for (si, name) in ["cornell-box.toml", "cornell-small-spheres-point.toml", "cornell-large-mirror-ceiling.toml"].iter().enumerate() {
         let s = scene(name, 64);
@@ -510,7 +514,7 @@ pub static EXERCISES: [Exercise; 20] = [
         file: "exercises/ch05_heap_push.rs",
         uses: "",
         doc: "Insert (`d2`, `item`) into the bounded max-heap `heap` of at most `k` candidates, the farthest\n(largest d²) at `heap[0]`, each parent at least as far as its children (children of i at\n2i + 1 and 2i + 2). While it holds fewer than k, add the candidate and sift it up; once it is\nfull (the caller pushes only candidates nearer than `heap[0]`), put the new one at the top in\nplace of the farthest and sift it down. The search then shrinks its radius to `heap[0]`.",
-        signature: "pub fn heap_push<T: Copy>(heap: &mut Vec<(f32, T)>, k: usize, d2: f32, item: T)",
+        signature: "#[allow(clippy::ptr_arg)] // it grows\npub fn heap_push<T: Copy>(heap: &mut Vec<(f32, T)>, k: usize, d2: f32, item: T)",
         formula: "a binary max-heap on d² of size ≤ k (Jensen 2001, §6.3.2, `locate_photons`)",
         hints: &[
             "Sift up: while the new entry is farther than its parent (i − 1) / 2, swap them.",
@@ -523,8 +527,8 @@ pub static EXERCISES: [Exercise; 20] = [
         output_names: &["the k kept, nearest first …", "final search radius²"],
         check: Check::Cases { relative: 0.0, absolute: 0.0 },
         partner: None,
-        student: |x| knn_run(x, |h, k, d2, i| ex::ch05_heap_push::heap_push(h, k, d2, i)),
-        reference: |x| knn_run(x, |h, k, d2, i| chapters::kdtree::heap_push(h, k, d2, i)),
+        student: |x| knn_run(x, ex::ch05_heap_push::heap_push),
+        reference: |x| knn_run(x, chapters::kdtree::heap_push),
         generate: || {
             let s = cornell();
             let ps = crate::chapters::photons::PhotonSettings { global: 400, caustic: 0, max_length: 9, seed: 5, iteration: 0 };

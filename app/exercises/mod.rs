@@ -74,7 +74,7 @@ pub struct Exercise {
     pub check: Check,
     /// For weights of complementary techniques: the input of the other technique's weight of the
     /// same path (the weights of a path must sum to one, which the grader checks when a case fails).
-    pub partner: Option<fn(&[f64]) -> Vec<f64>>,
+    pub partner: Option<Flat>,
     /// The student's function, flat.
     pub student: Flat,
     /// The chapter's own function, flat (teacher side: it makes the snapshots).
