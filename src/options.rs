@@ -53,7 +53,7 @@ impl Options {
     /// With `--name value`.
     #[must_use]
     pub fn with(mut self, name: &str, value: impl ToString) -> Self {
-        self.values.insert(name.to_string(), value.to_string());
+        self.set(name, value);
         self
     }
 

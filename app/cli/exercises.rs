@@ -167,12 +167,13 @@ pub(super) fn run_grade(args: GradeArgs) -> i32 {
             print!("{}", report(e, &status));
             // The picture, once there is code to render with.
             if !matches!(status, Status::NotStarted) {
-                let out = root().join(".cesta").join("pictures").join(format!("{}.png", e.id));
+                let pictures = root().join(".cesta").join("pictures");
+                let out = pictures.join(format!("{}.png", e.id));
                 match exercises::picture(e, &out) {
                     Ok(rmse) => println!("  picture: {} (your image, the reference, the difference; {} on the default box, RMSE {rmse:.4})", out.display(), e.algo),
                     Err(m) => println!("  picture: none ({m})"),
                 }
-                let out = root().join(".cesta").join("pictures").join(format!("{}-diagram.png", e.id));
+                let out = pictures.join(format!("{}-diagram.png", e.id));
                 match exercises::diagram(e, &out) {
                     Ok(Some(kind)) => println!("  diagram: {} (the `{kind}` diagram of what your code traced)", out.display()),
                     Ok(None) => {}

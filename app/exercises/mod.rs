@@ -380,8 +380,6 @@ fn grade_frequencies(e: &Exercise, f: &dyn Fn(&[f64]) -> Vec<f64>, cases: &[Case
     match worst {
         Some((z, ci, k, n, mean)) if z > z_max => {
             let c = &cases[ci];
-            let freq: Vec<f64> = c.expected.iter().map(|_| 0.0).collect();
-            let _ = freq;
             Status::Failing(vec![Failure {
                 what: format!(
                     "{}: how often each outcome is chosen, {draws} draws per input ({}); a z-test per outcome, {outcomes} outcomes, false-rejection rate {FALSE_REJECTION} for the whole check (Bonferroni: |z| ≤ {z_max:.2})",
@@ -477,6 +475,16 @@ fn picture_render(e: &Exercise) -> Result<crate::film::Image, String> {
     Ok(film.image())
 }
 
+/// Runs `f` with exercise `e` switched on (the renderer using the student's function), and off
+/// again afterwards, a panic in the student's code reported as an error (`when` says during what).
+fn with_student<T>(e: &Exercise, when: &str, f: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
+    let index = crate::exercises::index(e.id).ok_or("not an exercise")?;
+    crate::exercises::switch(index, true);
+    let out = with_quiet_panics(|| catch_unwind(AssertUnwindSafe(f)));
+    crate::exercises::switch(index, false);
+    out.unwrap_or_else(|_| Err(format!("your function panicked {when}")))
+}
+
 /// The side of an exercise's picture, in pixels, and its iterations.
 const PICTURE_SIZE: u32 = 64;
 const PICTURE_SPP: u32 = 4;
@@ -505,15 +513,7 @@ pub fn picture(e: &Exercise, out: &Path) -> Result<f64, String> {
     use crate::app::figure::Canvas;
     use crate::film::Image;
     let reference = Image::load(&picture_reference_path(e))?;
-    let index = crate::exercises::index(e.id).ok_or("not an exercise")?;
-    crate::exercises::switch(index, true);
-    let theirs = with_quiet_panics(|| catch_unwind(AssertUnwindSafe(|| picture_render(e))));
-    crate::exercises::switch(index, false);
-    let theirs = match theirs {
-        Ok(Ok(i)) => i,
-        Ok(Err(m)) => return Err(m),
-        Err(_) => return Err("your function panicked while rendering".into()),
-    };
+    let theirs = with_student(e, "while rendering", || picture_render(e))?;
     let cmp = crate::film::compare(&theirs, &reference)?;
     let scale = 3;
     let up = |img: &Image| {
@@ -576,15 +576,7 @@ pub fn diagram(e: &Exercise, out: &Path) -> Result<Option<String>, String> {
         photons: Some(if kind == "kdtree" { 100 } else { 3000 }),
         ..Default::default()
     };
-    let index = crate::exercises::index(e.id).ok_or("not an exercise")?;
-    crate::exercises::switch(index, true);
-    let drawing = with_quiet_panics(|| catch_unwind(AssertUnwindSafe(|| entry.diagram(&s, &o))));
-    crate::exercises::switch(index, false);
-    let drawing = match drawing {
-        Ok(Ok(d)) => d,
-        Ok(Err(m)) => return Err(m),
-        Err(_) => return Err("your function panicked while the diagram was traced".into()),
-    };
+    let drawing = with_student(e, "while the diagram was traced", || entry.diagram(&s, &o))?;
     crate::app::draw::save(&drawing, out, 480)?;
     Ok(Some(kind.to_string()))
 }

@@ -75,22 +75,20 @@ pub const MERGE_RADIUS: OptionSpec = OptionSpec {
     help: "initial merging radius, as a fraction of the scene's bounding-sphere radius",
 };
 
-/// Chapters 9 and 10 store a light vertex's path length in 14 bits ([`MergeVertex`]): paths of
-/// at most [`MAX_MERGE_LENGTH`] segments.
+/// What merging needs of the settings and options of chapters 9 and 10: paths of at most
+/// [`MAX_MERGE_LENGTH`] segments (a light vertex stores its path length in 14 bits,
+/// [`MergeVertex`]), and `--merge-radius`, a positive (finite) fraction of the scene's radius,
+/// which it returns.
 ///
 /// # Errors
-/// A longer `--max-length` (or scene `max_length`), with the limit.
-pub fn check_max_length(settings: &Settings) -> Result<(), String> {
+/// A longer `--max-length` (or scene `max_length`), with the limit; a radius that does not parse
+/// or is not positive, named.
+pub fn merging_radius(settings: &Settings, options: &Options) -> Result<f32, String> {
     let l = settings.max_length;
-    require(l <= MAX_MERGE_LENGTH, || format!("--max-length {l}: merging stores a light vertex's path length in 14 bits, so give at most {MAX_MERGE_LENGTH} segments"))
-}
-
-/// The merging radius must be a positive (finite) fraction of the scene's radius.
-///
-/// # Errors
-/// Names `--merge-radius` and the value.
-pub fn check_merge_radius(r: f32) -> Result<(), String> {
-    require(r > 0.0 && r.is_finite(), || format!("--merge-radius {r}: give a positive fraction of the scene's radius"))
+    require(l <= MAX_MERGE_LENGTH, || format!("--max-length {l}: merging stores a light vertex's path length in 14 bits, so give at most {MAX_MERGE_LENGTH} segments"))?;
+    let r: f32 = options.get(&MERGE_RADIUS)?;
+    require(r > 0.0 && r.is_finite(), || format!("--merge-radius {r}: give a positive fraction of the scene's radius"))?;
+    Ok(r)
 }
 
 /// r_i² of iteration `iteration` (0-based): the Knaus–Zwicker schedule from r_1 = `merge_radius`
@@ -214,9 +212,7 @@ impl Bpm {
     /// # Errors
     /// A radius out of range, or paths longer than the light vertices can record.
     pub fn with_options(scene: &Scene, settings: &Settings, options: &Options) -> Result<Self, String> {
-        check_max_length(settings)?;
-        let merge_radius = options.get(&MERGE_RADIUS)?;
-        check_merge_radius(merge_radius)?;
+        let merge_radius = merging_radius(settings, options)?;
         Ok(Bpm { hittable_lights: scene.info.has_hittable_lights(), merge_radius, kd_tree: options.flag(&KD_TREE), light_subpaths: scene.info.light_paths_contribute() })
     }
 

@@ -38,7 +38,7 @@ pub struct MergeVertex {
 const _: () = assert!(std::mem::size_of::<MergeVertex>() == 32);
 
 /// The longest light subpath (in segments) a [`MergeVertex`] records, in 14 bits. Chapters 9 and
-/// 10 render paths of at most this many segments (`bpm::check_max_length`), so every length is
+/// 10 render paths of at most this many segments (`bpm::merging_radius`), so every length is
 /// kept exactly.
 pub const MAX_MERGE_LENGTH: u32 = (1 << 14) - 1;
 

@@ -43,7 +43,7 @@
 
 use crate::bsdf::Mode;
 use crate::chapters::bdpt::{background_seen, emitter_seen, Bdpt};
-use crate::chapters::bpm::{check_max_length, check_merge_radius, merge_radius2, LightVertices, MERGE_RADIUS};
+use crate::chapters::bpm::{merge_radius2, merging_radius, LightVertices, MERGE_RADIUS};
 use crate::chapters::ppm::KD_TREE;
 use crate::chapters::subpath::{extend, trace_light_subpath, MisContext, PathVertex};
 use crate::film::Frame;
@@ -62,11 +62,9 @@ pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     summary: "vertex connection and merging: BDPT plus photon-map merging, all by MIS",
     options: &[&MERGE_RADIUS, &KD_TREE, &NO_CONNECTIONS, &NO_MERGING],
     new: |scene, settings, options| {
-        check_max_length(settings)?;
+        let merge_radius = merging_radius(settings, options)?;
         let (connections, merging) = (!options.flag(&NO_CONNECTIONS), !options.flag(&NO_MERGING));
         require(connections || merging, || "--no-connections with --no-merging: no technique would be left".into())?;
-        let merge_radius = options.get(&MERGE_RADIUS)?;
-        check_merge_radius(merge_radius)?;
         // Without specular surfaces there are no S D S paths and BDPT's connections sample every
         // path: merging would only cost time (`cesta info` says so; `--explain` prints it).
         let merge = merging && (scene.info.specular || !connections);
