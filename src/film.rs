@@ -5,8 +5,8 @@
 //! the format is a three-line header and raw little-endian floats, bottom row first).
 
 use glam::{DVec3, Vec3};
-use std::io::{Read, Write};
-use std::path::Path;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 
 /// One iteration's estimate of every pixel, plus the count of samples refused as non-finite or
 /// negative (they never reach the image).
@@ -151,7 +151,12 @@ impl Image {
         if ext == "pfm" {
             return Self::load_pfm(path);
         }
-        let img = image::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let bytes = crate::load::read_regular(path, MAX_IMAGE_BYTES).map_err(|why| format!("{}: {why}", path.display()))?;
+        let img = image::ImageReader::new(std::io::Cursor::new(bytes))
+            .with_guessed_format()
+            .map_err(|e| format!("{}: {e}", path.display()))?
+            .decode()
+            .map_err(|e| format!("{}: {e}", path.display()))?;
         let (width, height) = (img.width(), img.height());
         let pixels = if ext == "png" {
             img.to_rgb8().pixels().map(|p| Vec3::new(srgb_decode(p[0] as f32 / 255.0), srgb_decode(p[1] as f32 / 255.0), srgb_decode(p[2] as f32 / 255.0))).collect()
@@ -162,8 +167,7 @@ impl Image {
     }
 
     fn load_pfm(path: &Path) -> Result<Image, String> {
-        let mut bytes = Vec::new();
-        std::fs::File::open(path).and_then(|mut f| f.read_to_end(&mut bytes)).map_err(|e| format!("{}: {e}", path.display()))?;
+        let bytes = crate::load::read_regular(path, MAX_IMAGE_BYTES).map_err(|why| format!("{}: {why}", path.display()))?;
         let bad = |what: &str| format!("{}: not a valid PFM file: {what}", path.display());
         // Header: three whitespace-separated tokens lines.
         let mut tokens = Vec::new();
@@ -239,6 +243,20 @@ pub fn compare(a: &Image, b: &Image) -> Result<Comparison, String> {
 
 /// Writes a file atomically: `write(tmp)` writes a temporary file beside `path` (same folder, same
 /// extension, so format detection by extension still works), which is then renamed over `path`.
+/// The largest image file read (4 GB: a 16384² EXR of 32-bit floats is 3.2 GB).
+pub const MAX_IMAGE_BYTES: u64 = 4 << 30;
+
+/// The temporary files [`write_atomically`] is writing now (for [`remove_partial_files`]).
+static PARTIAL: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+/// Removes the temporary files of the writes under way: for a signal handler that ends the
+/// process in the middle of a write (Ctrl-C twice, SIGTERM, SIGHUP).
+pub fn remove_partial_files() {
+    for tmp in PARTIAL.lock().unwrap_or_else(std::sync::PoisonError::into_inner).drain(..) {
+        let _ = std::fs::remove_file(tmp);
+    }
+}
+
 /// An interrupted or failed write never leaves a partial file under `path`.
 ///
 /// # Errors
@@ -247,12 +265,45 @@ pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), Str
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let ext = path.extension().map(|e| e.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = path.with_file_name(format!(".{name}.partial-{}.{ext}", std::process::id()));
+    let partial = || PARTIAL.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    partial().push(tmp.clone());
+    let done = |result: Result<(), String>| {
+        partial().retain(|p| *p != tmp);
+        if result.is_err() {
+            let _ = std::fs::remove_file(&tmp);
+        }
+        result
+    };
     if let Err(e) = write(&tmp) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e.replace(&tmp.display().to_string(), &path.display().to_string()));
+        return done(Err(e.replace(&tmp.display().to_string(), &path.display().to_string())));
     }
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        format!("{}: {e}", path.display())
-    })
+    done(std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A signal handler that ends the process in the middle of a write calls
+    /// `remove_partial_files`: the temporary file goes, the target is not written, and a finished
+    /// write is no longer listed.
+    #[test]
+    fn an_interrupted_write_leaves_no_temporary_file() {
+        let dir = std::env::temp_dir().join(format!("cesta-partial-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let target = dir.join("image.exr");
+        let mut seen = None;
+        let _ = write_atomically(&target, |tmp| {
+            std::fs::write(tmp, b"half an image").unwrap();
+            seen = Some(tmp.to_path_buf());
+            remove_partial_files(); // what the signal handler does before it exits
+            Err("interrupted".into())
+        });
+        let tmp = seen.unwrap();
+        assert!(!tmp.exists() && !target.exists(), "left {}", tmp.display());
+        write_atomically(&target, |tmp| std::fs::write(tmp, b"whole").map_err(|e| e.to_string())).unwrap();
+        assert!(PARTIAL.lock().unwrap().is_empty(), "a finished write is still listed");
+        assert_eq!(std::fs::read(&target).unwrap(), b"whole");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

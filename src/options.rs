@@ -12,7 +12,6 @@
 //! others.
 
 use std::collections::BTreeMap;
-use std::str::FromStr;
 
 /// One command-line option of an algorithm: `--name VALUE` or the flag `--name`.
 #[derive(Debug, PartialEq, Eq)]
@@ -96,17 +95,18 @@ impl Options {
     /// exists.
     ///
     /// # Errors
-    /// A text that does not parse, named with its option: "`--k x`: not a valid whole number".
-    pub fn value<T: FromStr + Kind>(&self, spec: &OptionSpec) -> Result<Option<T>, String> {
+    /// A text that does not parse, or a number its type cannot hold, named with its option and the
+    /// text as typed: "`--k x`: not a valid whole number", "`--cone 1e39`: too large …".
+    pub fn value<T: Kind>(&self, spec: &OptionSpec) -> Result<Option<T>, String> {
         let Some(text) = self.text(spec) else { return Ok(None) };
-        text.trim().parse::<T>().map(Some).map_err(|_| format!("--{} {text}: not {}", spec.name, T::KIND))
+        T::parse_text(text.trim()).map(Some).map_err(|why| format!("--{} {text}: {why}", spec.name))
     }
 
     /// The value of an option that has a default.
     ///
     /// # Errors
     /// As [`Options::value`].
-    pub fn get<T: FromStr + Kind>(&self, spec: &OptionSpec) -> Result<T, String> {
+    pub fn get<T: Kind>(&self, spec: &OptionSpec) -> Result<T, String> {
         debug_assert!(spec.default.is_some(), "--{} has no default", spec.name);
         self.value(spec)?.ok_or_else(|| format!("--{}: give a value", spec.name))
     }
@@ -133,29 +133,77 @@ impl Options {
     }
 }
 
-/// What a value's type is called in an error message.
-pub trait Kind {
-    const KIND: &'static str;
+/// A type an option's value is read as: how its text is parsed and checked, and what it is
+/// called when the text does not fit.
+pub trait Kind: Sized {
+    /// Parses `text`; on failure, why (without the option's name).
+    ///
+    /// # Errors
+    /// A text that is not such a value, or a number outside the type's range.
+    fn parse_text(text: &str) -> Result<Self, String>;
+}
+
+/// Whole numbers: the text as typed, and the largest value, in the message.
+fn whole<T: TryFrom<u128>>(text: &str, max: u128) -> Result<T, String> {
+    let digits = text.strip_prefix('+').unwrap_or(text);
+    if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
+        return Err(format!("not a valid whole number (0 to {max})"));
+    }
+    match digits.parse::<u128>() {
+        Ok(v) if v <= max => T::try_from(v).map_err(|_| format!("too large: give at most {max}")),
+        _ => Err(format!("too large: give at most {max}")),
+    }
 }
 
 impl Kind for u32 {
-    const KIND: &'static str = "a valid whole number (0 to 4294967295)";
+    fn parse_text(text: &str) -> Result<Self, String> {
+        whole(text, u128::from(u32::MAX))
+    }
 }
 
 impl Kind for u64 {
-    const KIND: &'static str = "a valid whole number";
+    fn parse_text(text: &str) -> Result<Self, String> {
+        whole(text, u128::from(u64::MAX))
+    }
 }
 
 impl Kind for usize {
-    const KIND: &'static str = "a valid whole number";
+    fn parse_text(text: &str) -> Result<Self, String> {
+        whole(text, usize::MAX as u128)
+    }
 }
 
+/// A number the renderer computes with in 32 bits: finite, and neither so large that it becomes
+/// infinite nor so small (but not zero) that it becomes 0 or loses its precision in an `f32`.
 impl Kind for f32 {
-    const KIND: &'static str = "a number";
+    fn parse_text(text: &str) -> Result<Self, String> {
+        let x: f64 = text.parse().map_err(|_| "not a number".to_string())?;
+        check_f32(x)
+    }
+}
+
+/// `x` as an `f32`, if it is one a render can use.
+///
+/// # Errors
+/// Non-finite, beyond ±3.4e38 (infinite as an `f32`), or non-zero below 1.2e-38 (0 or
+/// denormal as an `f32`), saying which.
+pub fn check_f32(x: f64) -> Result<f32, String> {
+    if !x.is_finite() {
+        return Err("not a finite number".to_string());
+    }
+    if x.abs() > f64::from(f32::MAX) {
+        return Err(format!("too large for a 32-bit float (at most {:e}): it would become infinite", f32::MAX));
+    }
+    if x != 0.0 && x.abs() < f64::from(f32::MIN_POSITIVE) {
+        return Err(format!("too small for a 32-bit float (non-zero values from {:e}): it would become 0", f32::MIN_POSITIVE));
+    }
+    Ok(x as f32)
 }
 
 impl Kind for String {
-    const KIND: &'static str = "text";
+    fn parse_text(text: &str) -> Result<Self, String> {
+        Ok(text.to_string())
+    }
 }
 
 /// `Err(message)` unless `ok`: for an algorithm's checks of its options.
@@ -185,7 +233,15 @@ mod tests {
         assert_eq!(o.value::<f32>(&CONE), Ok(Some(1.5)));
         assert!(o.flag(&KD));
         let bad = Options::new().with("k", "x");
-        assert_eq!(bad.get::<usize>(&K), Err("--k x: not a valid whole number".to_string()));
+        assert_eq!(bad.get::<usize>(&K), Err(format!("--k x: not a valid whole number (0 to {})", usize::MAX)));
+        let huge = Options::new().with("k", "99999999999999999999999").with("cone", "1e39");
+        assert!(huge.get::<usize>(&K).unwrap_err().starts_with("--k 99999999999999999999999: too large: give at most"));
+        assert!(huge.get::<u32>(&K).unwrap_err().ends_with("give at most 4294967295"));
+        assert!(huge.value::<f32>(&CONE).unwrap_err().starts_with("--cone 1e39: too large for a 32-bit float"));
+        let tiny = Options::new().with("cone", "1e-40");
+        assert!(tiny.value::<f32>(&CONE).unwrap_err().contains("too small"));
+        assert_eq!(Options::new().with("cone", "nan").value::<f32>(&CONE), Err("--cone nan: not a finite number".to_string()));
+        assert_eq!(Options::new().with("cone", "-0").value::<f32>(&CONE), Ok(Some(-0.0)));
         assert!(o.only("pm", &[&K, &CONE, &KD]).is_ok());
         let e = o.only("pt", &[&K]).unwrap_err();
         assert!(e.starts_with("--cone: not an option of `pt`"), "{e}");

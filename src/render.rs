@@ -55,11 +55,39 @@ pub trait Algorithm: Sync {
         Vec::new()
     }
 
+    /// The memory the algorithm holds while it renders, in bytes, beyond the engine's own
+    /// ([`memory_needed`] adds the film): an estimate from its counts (photons, light paths,
+    /// measurement points) and the scene, so that a render that cannot fit is refused before it
+    /// starts rather than killed in the middle. Default: nothing worth counting.
+    fn memory(&self, _scene: &Scene, _settings: &Settings) -> u64 {
+        0
+    }
+
     /// Whether each frame is the algorithm's whole current estimate (progressive methods that keep
     /// their own statistics), so the image is the last frame rather than the mean of all frames.
     fn cumulative(&self) -> bool {
         false
     }
+}
+
+/// Bytes per pixel the render loop holds whatever the algorithm: the film's f64 sums (24), the
+/// frame (12), and the image written at the end (12, plus its encoding).
+pub const ENGINE_BYTES_PER_PIXEL: u64 = 24 + 12 + 12 + 4;
+
+/// The memory a render of `scene` with `algorithm` needs, in bytes: the engine's per-pixel
+/// buffers ([`ENGINE_BYTES_PER_PIXEL`]) and what the algorithm says it holds ([`Algorithm::memory`]).
+#[must_use]
+pub fn memory_needed(scene: &Scene, algorithm: &dyn Algorithm, settings: &Settings) -> u64 {
+    let pixels = u64::from(scene.camera.width) * u64::from(scene.camera.height);
+    pixels * ENGINE_BYTES_PER_PIXEL + algorithm.memory(scene, settings)
+}
+
+/// The splat lists of `paths` light paths of at most `max_length` segments in one iteration,
+/// in bytes: a splat is 16 bytes, and a path is counted with up to 4 (most end sooner; the estimate
+/// is for refusing what cannot fit, not a bound).
+#[must_use]
+pub fn splat_memory(paths: u64, max_length: u32) -> u64 {
+    paths * u64::from(max_length.min(4)) * 16
 }
 
 /// An entry of the algorithm list (`chapters/mod.rs`).

@@ -133,7 +133,7 @@ fn missing_scene_file_and_bad_flags() {
         (vec!["--algo", "pm", "--k", "x"], "--k x: not a valid whole number"),
         (vec!["--algo", "ppm", "--light-paths", "0"], "--light-paths 0"),
         (vec!["--algo", "lt", "--light-paths", "0"], "--light-paths 0"),
-        (vec!["--algo", "vcm", "--merge-radius=-2"], "--merge-radius -2: give a positive fraction of the scene's radius"),
+        (vec!["--algo", "vcm", "--merge-radius=-2"], "--merge-radius -2: give a fraction of the scene's radius from 1e-6 to 10"),
         (vec!["--algo", "vcm", "--no-merging", "--no-connections"], "no technique would be left"),
         (vec!["--algo", "lt", "--gather-rays", "3"], "it is one of pm's"),
         (vec!["--max-length", "0"], "--max-length 0: give at least 1"),
@@ -158,5 +158,5 @@ fn compare_reports_size_mismatch_and_missing_files() {
 #[test]
 fn path_length_out_of_range() {
     let text = format!("{GOOD_HEAD}\n[render]\nmax_length = 0\n");
-    expect_error("no-paths.toml", &text, line_of(&text, "max_length"), &["render.max_length", "at least 1"]);
+    expect_error("no-paths.toml", &text, line_of(&text, "max_length"), &["render.max_length", "give 1 to 65535"]);
 }

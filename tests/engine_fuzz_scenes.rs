@@ -156,3 +156,54 @@ fn a_syntax_error_names_its_field() {
     assert_eq!(e.field, format!("objects[2].{key}"), "{e}");
     assert!(e.to_string().contains(&format!("`objects[2].{key}`")), "{e}");
 }
+
+/// Mutations of a mesh's OBJ and MTL text (the same mutations as the scene files', on the pool's
+/// MTL statements and a small OBJ): the loader never panics, and every rejection names the MTL
+/// file with a line and a `material.key` field, or the scene file's `objects[0].file` with the
+/// mesh's name.
+#[test]
+fn mutated_mtl_and_obj_files_never_panic_and_errors_name_the_file() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("cesta-fuzz-mtl-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mtl = "# every statement the loader reads\nnewmtl matte\nKd 0.5 0.25 0.125\nKa 0.1 0.1 0.1\nillum 1\n\n\
+               newmtl shiny\nKd 0.2 0.2 0.2\nKs 0.5 0.5 0.5\nNs 40\nillum 2\n\nnewmtl chrome\nKs 0.9 0.9 0.9\nillum 3\n\n\
+               newmtl glass\nNi 1.45\nd 0.5\nTr 0.5\nTf 1 1 1\nillum 7\n\nnewmtl lamp\nKd 0 0 0\nKe 4 5 6\n";
+    let mut obj = String::from("mtllib m.mtl\n");
+    for (i, m) in ["matte", "shiny", "chrome", "glass", "lamp"].iter().enumerate() {
+        let x = i as f32 * 2.0;
+        obj += &format!("o part{i}\nv {x} 0 0\nv {} 0 0\nv {x} 1 0\nvn 0 0 1\nusemtl {m}\nf {}//1 {}//1 {}//1\n", x + 1.0, 3 * i + 1, 3 * i + 2, 3 * i + 3);
+    }
+    let scene_text = "[camera]\nposition = [0.0, -5.0, 0.5]\nforward = [0.0, 1.0, 0.0]\nup = [0.0, 0.0, 1.0]\nfov = 45.0\nresolution = [8, 8]\n\n[[objects]]\ntype = \"obj\"\nfile = \"m.obj\"\n";
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, scene_text).unwrap();
+    let (mtl_path, obj_path) = (dir.join("m.mtl"), dir.join("m.obj"));
+    let mut rng = Rng::new(2026, 21);
+    let (mut rejected, mut accepted) = (0usize, 0usize);
+    for case in 0..600 {
+        // Two thirds of the cases break the MTL, one third the OBJ.
+        let (m, o) = if case % 3 == 2 { (mtl.to_string(), mutate(&obj, &mut rng)) } else { (mutate(mtl, &mut rng), obj.clone()) };
+        let (m, o) = if case % 5 == 0 { (mutate(&m, &mut rng), o) } else { (m, o) };
+        std::fs::write(&mtl_path, &m).unwrap();
+        std::fs::write(&obj_path, &o).unwrap();
+        let Ok(result) = std::panic::catch_unwind(|| cesta::load::load(&scene)) else {
+            panic!("case {case}: the loader panicked on the MTL\n{m}\nand the OBJ\n{o}");
+        };
+        match result {
+            Ok(_) => accepted += 1,
+            Err(e) => {
+                rejected += 1;
+                let shown = e.to_string();
+                if e.file.ends_with("m.mtl") {
+                    assert!(e.line.is_some() && e.field.contains('.'), "case {case}: no line or field in `{shown}` for the MTL\n{m}");
+                } else {
+                    assert_eq!(e.file, scene, "case {case}: `{shown}`");
+                    assert_eq!(e.field, "objects[0].file", "case {case}: `{shown}`");
+                    assert!(shown.contains("m.obj") || shown.contains("m.mtl"), "case {case}: the mesh is not named in `{shown}`");
+                }
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    eprintln!("{rejected} mutated meshes rejected, {accepted} still valid");
+    assert!(rejected > 150 && accepted > 50, "the mutations are not testing anything: {rejected} rejected, {accepted} accepted");
+}

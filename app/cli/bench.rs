@@ -16,10 +16,10 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',', default_value = "pt,lt,bdpt,ppm,bpm,vcm")]
     pub algos: Vec<String>,
     /// Seconds per algorithm and scene.
-    #[arg(long, default_value_t = 16.0)]
+    #[arg(long, default_value_t = 16.0, value_parser = super::seconds)]
     pub time: f64,
     /// Seconds for each reference not yet in the cache.
-    #[arg(long, default_value_t = 300.0)]
+    #[arg(long, default_value_t = 300.0, value_parser = super::seconds)]
     pub reference_time: f64,
     /// The two algorithms of the relative-efficiency map, as A,B (default: bdpt,vcm if both run,
     /// else the first two).
@@ -35,7 +35,7 @@ pub struct BenchArgs {
     #[arg(long, default_value = "bench-out")]
     pub out: PathBuf,
     /// Worker threads (0 = all cores).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::threads)]
     pub threads: usize,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -48,7 +48,7 @@ pub struct ReferenceArgs {
     /// The scene file (TOML).
     pub scene: PathBuf,
     /// Seconds of rendering, if the reference is not in the cache yet.
-    #[arg(long, default_value_t = 300.0)]
+    #[arg(long, default_value_t = 300.0, value_parser = super::seconds)]
     pub time: f64,
     /// The algorithm (default: bdpt where it samples every path, else vcm).
     #[arg(long)]
@@ -63,7 +63,7 @@ pub struct ReferenceArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Worker threads (0 = all cores).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::threads)]
     pub threads: usize,
     #[arg(long, short)]
     pub quiet: bool,
@@ -93,6 +93,9 @@ pub(super) fn run_reference(args: ReferenceArgs) -> i32 {
             return EXIT_BAD_INPUT;
         }
     };
+    if let Err(code) = super::check_memory_at_defaults(&scene, entry) {
+        return code;
+    }
     match reference(&args.scene, &scene, entry, args.time, args.threads, &args.cache, args.quiet) {
         Ok((image, source)) => {
             match source {
@@ -156,6 +159,14 @@ pub(super) fn run_bench(args: BenchArgs) -> i32 {
         match load_scene(path, args.resolution.as_deref()) {
             Ok(s) => scenes.push((path.clone(), s)),
             Err(code) => return code,
+        }
+    }
+    for (_, scene) in &scenes {
+        let reference = reference_entry(scene, None).ok();
+        for entry in entries.iter().copied().chain(reference) {
+            if let Err(code) = super::check_memory_at_defaults(scene, entry) {
+                return code;
+            }
         }
     }
     if let Err(e) = std::fs::create_dir_all(&args.out) {

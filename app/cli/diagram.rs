@@ -8,6 +8,9 @@ use crate::render::Settings;
 use crate::sampling::Heuristic;
 use std::path::PathBuf;
 
+/// The most photons a diagram traces (`--photons`): more are not legible.
+pub const MAX_DIAGRAM_PHOTONS: u64 = 1_000_000;
+
 #[derive(clap::Args, Debug)]
 pub struct DiagramArgs {
     /// The scene file (TOML).
@@ -36,7 +39,7 @@ pub struct DiagramArgs {
     #[arg(long)]
     pub max_length: Option<u32>,
     /// Photons per map (`photons`), in the map (`knn`), on the surface (`kdtree`), per pass (`ppm`).
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_DIAGRAM_PHOTONS))]
     pub photons: Option<u64>,
     /// Nearest photons (`knn`; default: the radiance estimate's, chapter 6's `--k`).
     #[arg(long)]
@@ -45,12 +48,12 @@ pub struct DiagramArgs {
     /// and vcm; default the renderer's 0.003). A larger one draws more merges, but it is another
     /// estimator: the MIS weights shown change with it.
     #[arg(long)]
-    pub merge_radius: Option<f32>,
+    pub merge_radius: Option<String>,
     /// MIS heuristic (`techniques`).
     #[arg(long, value_enum, default_value_t = Heuristic::Power)]
     pub mis: Heuristic,
-    /// Pixels of each panel's side.
-    #[arg(long, default_value_t = 640)]
+    /// Pixels of each panel's side (160 to 4096).
+    #[arg(long, default_value_t = 640, value_parser = clap::value_parser!(u32).range(160..=4096))]
     pub size: u32,
     /// The figure (.png).
     #[arg(long)]
@@ -93,8 +96,11 @@ pub(super) fn run(args: &DiagramArgs) -> i32 {
     if let Some(k) = args.k {
         options.set("k", k);
     }
-    if let Some(r) = args.merge_radius {
+    if let Some(r) = &args.merge_radius {
         options.set("merge-radius", r);
+    }
+    if args.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() != Some("png") {
+        return bad(format!("--out {}: a diagram is written as .png", args.out.display()));
     }
     let o = DiagramOptions { algo: args.algo.clone(), pixel, paths: args.paths, view, settings, options, photons: args.photons };
     let drawing = match kind.diagram(&scene, &o) {
@@ -104,7 +110,7 @@ pub(super) fn run(args: &DiagramArgs) -> i32 {
     if args.print {
         print!("{}", drawing.snapshot());
     }
-    match crate::app::draw::save(&drawing, &args.out, args.size.clamp(160, 4096)) {
+    match crate::app::draw::save(&drawing, &args.out, args.size) {
         Ok(()) => {
             eprintln!("wrote {}", args.out.display());
             0

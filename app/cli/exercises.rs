@@ -312,7 +312,18 @@ fn teacher(dir: &Path) -> i32 {
         // The student's exercise files into the copy (a missing one: the stub). Written anew, so
         // that cargo sees them changed even where two students handed in the same text.
         for e in &EXERCISES {
-            let text = std::fs::read_to_string(s.join(e.file)).unwrap_or_else(|_| e.stub());
+            // Read only regular files of at most 1 MB (a hand-in may be a pipe, a device or a
+            // link to one); anything else is graded as not handed in, and said.
+            let handed_in = s.join(e.file);
+            let text = match crate::load::read_regular(&handed_in, 1 << 20).and_then(|b| String::from_utf8(b).map_err(|_| "it is not UTF-8 text".to_string())) {
+                Ok(t) => t,
+                Err(why) => {
+                    if handed_in.symlink_metadata().is_ok() {
+                        eprintln!("warning: {}: {why}; graded as not handed in", handed_in.display());
+                    }
+                    e.stub()
+                }
+            };
             if let Err(x) = std::fs::write(copy.join(e.file), text) {
                 eprintln!("error: {}: {x}", copy.join(e.file).display());
                 return 1;

@@ -22,7 +22,6 @@ pub use techniques::TechniquesArgs;
 
 use crate::chapters;
 use crate::film::{compare, Image};
-use crate::load::load;
 use crate::options::Options;
 use crate::render::AlgorithmEntry;
 use crate::scene::Scene;
@@ -34,6 +33,25 @@ use std::path::{Path, PathBuf};
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// Let scene files read meshes and MTL files outside their own folder. Off by default: a scene
+    /// written by someone else reads only files in its folder or below (and shows no other file's
+    /// contents in its error messages).
+    #[arg(long, global = true)]
+    pub allow_outside_meshes: bool,
+}
+
+/// Set by the signal handler (see [`run`]) when a render is to stop and keep its work.
+static INTERRUPT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Whether a render is under way that stops on [`INTERRUPT`] (else a signal ends the process).
+static INTERRUPT_ARMED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// `--allow-outside-meshes`, for every scene this run loads.
+static ALLOW_OUTSIDE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Loads a scene file with the command line's [`LoadOptions`](crate::load::LoadOptions).
+fn load(path: &Path) -> Result<Scene, crate::load::SceneError> {
+    crate::load::load_with(path, crate::load::LoadOptions { allow_outside: ALLOW_OUTSIDE.load(std::sync::atomic::Ordering::Relaxed) })
 }
 
 #[derive(Subcommand, Debug)]
@@ -66,7 +84,7 @@ pub enum Command {
         #[arg(long, value_delimiter = ',')]
         algos: Vec<String>,
         /// Iterations per render (32 × 32 pixels).
-        #[arg(long, default_value_t = 16)]
+        #[arg(long, default_value_t = 16, value_parser = iterations)]
         spp: u32,
     },
     /// Compare two images (PNG, EXR or PFM): RMSE, relative MSE, per-channel means.
@@ -101,16 +119,61 @@ pub enum Command {
 /// Exit code for bad input (scene files, arguments).
 pub const EXIT_BAD_INPUT: i32 = 2;
 
+/// The longest `--time` (a year, in seconds): past it a render would never end, and a
+/// [`std::time::Duration`] cannot hold much more.
+pub const MAX_SECONDS: f64 = 31_536_000.0;
+
+/// The most worker threads cesta starts (`--threads`): a thread costs memory and start-up time,
+/// and there are more than enough for any machine's cores.
+pub const MAX_THREADS: usize = 256;
+
+/// `--time`: seconds, finite, positive, at most [`MAX_SECONDS`].
+fn seconds(text: &str) -> Result<f64, String> {
+    let t: f64 = text.trim().parse().map_err(|_| "not a number of seconds".to_string())?;
+    if !(t.is_finite() && t > 0.0) {
+        return Err("give a positive, finite number of seconds".to_string());
+    }
+    if t > MAX_SECONDS {
+        return Err(format!("give at most {MAX_SECONDS} seconds (a year)"));
+    }
+    Ok(t)
+}
+
+/// `--spp`: at least one iteration.
+fn iterations(text: &str) -> Result<u32, String> {
+    match text.trim().parse::<u64>() {
+        Ok(0) => Err("give at least 1 iteration".to_string()),
+        Ok(n) => u32::try_from(n).map_err(|_| format!("give at most {} iterations", u32::MAX)),
+        Err(_) => Err("not a whole number of iterations".to_string()),
+    }
+}
+
+/// `--threads`: 0 (all cores) to [`MAX_THREADS`].
+fn threads(text: &str) -> Result<usize, String> {
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    match text.trim().parse::<u64>() {
+        Ok(n) if n <= MAX_THREADS as u64 => Ok(n as usize),
+        _ => Err(format!("give 0 (all {cores} cores) to {MAX_THREADS} threads")),
+    }
+}
+
 fn parse_resolution(s: &str) -> Option<(u32, u32)> {
     let (w, h) = s.split_once(['x', 'X'])?;
     let (w, h) = (w.trim().parse().ok()?, h.trim().parse().ok()?);
     (w > 0 && h > 0 && w <= 16384 && h <= 16384).then_some((w, h))
 }
 
-/// `--max-length` must be at least 1 (an algorithm that stores lengths in fewer bits checks its own
-/// limit).
+/// `--max-length` must be at least 1 and at most [`MAX_PATH_LENGTH`](crate::load::MAX_PATH_LENGTH)
+/// (an algorithm that stores lengths in fewer bits checks its own limit).
 fn check_max_length(l: u32) -> Result<(), String> {
-    if l >= 1 { Ok(()) } else { Err(format!("--max-length {l}: give at least 1 segment")) }
+    let max = crate::load::MAX_PATH_LENGTH;
+    if l < 1 {
+        Err(format!("--max-length {l}: give at least 1 segment"))
+    } else if l > max {
+        Err(format!("--max-length {l}: give at most {max} segments (paths are stored whole)"))
+    } else {
+        Ok(())
+    }
 }
 
 /// The options the algorithms declare (`AlgorithmEntry::options`), collected from the registry:
@@ -172,8 +235,100 @@ impl clap::Args for AlgorithmOptions {
     }
 }
 
+/// The memory this process may still allocate, in bytes, and what sets the limit: the smallest of
+/// the address-space limit (`ulimit -v`) less what is mapped already, the control group's limit
+/// (`memory.max`) less its use, and the machine's available memory and free swap. `None` where none
+/// of them can be read.
+#[must_use]
+pub fn memory_available() -> Option<(u64, &'static str)> {
+    let mut best: Option<(u64, &'static str)> = None;
+    let mut consider = |bytes: u64, what: &'static str| {
+        if best.is_none_or(|(b, _)| bytes < b) {
+            best = Some((bytes, what));
+        }
+    };
+    let status_kb = |text: &str, key: &str| -> Option<u64> {
+        text.lines().find(|l| l.starts_with(key))?.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kb| kb * 1024)
+    };
+    #[cfg(unix)]
+    {
+        let mut limit = libc::rlimit { rlim_cur: 0, rlim_max: 0 };
+        // SAFETY: getrlimit writes into the struct it is given and reads nothing else.
+        if unsafe { libc::getrlimit(libc::RLIMIT_AS, &mut limit) } == 0 && limit.rlim_cur != libc::RLIM_INFINITY {
+            let mapped = std::fs::read_to_string("/proc/self/status").ok().and_then(|t| status_kb(&t, "VmSize:")).unwrap_or(0);
+            #[allow(clippy::unnecessary_cast)] // rlim_t is u64 on Linux, not everywhere
+            let current = limit.rlim_cur as u64;
+            consider(current.saturating_sub(mapped), "the address-space limit (ulimit -v) less what is mapped");
+        }
+    }
+    if let Ok(groups) = std::fs::read_to_string("/proc/self/cgroup") {
+        let read = |dir: &Path, f: &str| std::fs::read_to_string(dir.join(f)).ok().and_then(|t| t.trim().parse::<u64>().ok());
+        for line in groups.lines() {
+            // cgroup v2 (`0::/path`, memory.max) and v1 (`N:memory:/path`, memory.limit_in_bytes).
+            if let Some(path) = line.strip_prefix("0::") {
+                let dir = Path::new("/sys/fs/cgroup").join(path.trim_start_matches('/'));
+                if let Some(max) = read(&dir, "memory.max") {
+                    consider(max.saturating_sub(read(&dir, "memory.current").unwrap_or(0)), "the control group's memory.max less its use");
+                }
+            } else if let Some(path) = line.split_once(":memory:").map(|(_, p)| p) {
+                let dir = Path::new("/sys/fs/cgroup/memory").join(path.trim_start_matches('/'));
+                if let Some(max) = read(&dir, "memory.limit_in_bytes") {
+                    consider(max.saturating_sub(read(&dir, "memory.usage_in_bytes").unwrap_or(0)), "the control group's memory limit less its use");
+                }
+            }
+        }
+    }
+    if let Ok(info) = std::fs::read_to_string("/proc/meminfo") {
+        if let Some(avail) = status_kb(&info, "MemAvailable:") {
+            consider(avail + status_kb(&info, "SwapFree:").unwrap_or(0), "the machine's available memory and free swap");
+        }
+    }
+    best
+}
+
+/// Bytes as a person reads them: 1.5 GB, 320 MB.
+#[must_use]
+pub fn bytes_text(b: u64) -> String {
+    let b = b as f64;
+    if b >= 1e9 { format!("{:.1} GB", b / 1e9) } else if b >= 1e6 { format!("{:.0} MB", b / 1e6) } else { format!("{:.0} kB", b / 1e3) }
+}
+
+/// Refuses a render that cannot fit in memory: prints the estimate ([`memory_needed`]) and the
+/// limit, and returns the exit code.
+fn check_memory(scene: &Scene, name: &str, algo: &dyn crate::render::Algorithm, settings: &crate::render::Settings) -> Result<(), i32> {
+    let need = crate::render::memory_needed(scene, algo, settings);
+    let Some((avail, what)) = memory_available() else { return Ok(()) };
+    if need > avail {
+        let (w, h) = (scene.camera.width, scene.camera.height);
+        let film = u64::from(w) * u64::from(h) * crate::render::ENGINE_BYTES_PER_PIXEL;
+        eprintln!(
+            "error: this render needs about {} ({w}×{h} pixels: {}; {name}'s photons, paths or points: {}), but {} can be allocated ({what}); give a smaller --resolution or fewer photons or light paths",
+            bytes_text(need),
+            bytes_text(film),
+            bytes_text(need - film),
+            bytes_text(avail)
+        );
+        return Err(EXIT_BAD_INPUT);
+    }
+    Ok(())
+}
+
 /// The algorithm `entry` for `scene`; on a bad option prints it and returns the exit code.
 fn build(entry: &AlgorithmEntry, scene: &Scene, settings: &crate::render::Settings, options: &Options) -> Result<Box<dyn crate::render::Algorithm>, i32> {
+    let algo = build_unchecked(entry, scene, settings, options)?;
+    check_memory(scene, entry.name, algo.as_ref(), settings)?;
+    Ok(algo)
+}
+
+/// Refuses (with the exit code) to render `scene` with `entry` at its defaults if that cannot fit
+/// in memory (for `bench` and `reference`, which build their algorithms themselves).
+fn check_memory_at_defaults(scene: &Scene, entry: &AlgorithmEntry) -> Result<(), i32> {
+    let settings = crate::render::Settings { max_length: scene.max_length.unwrap_or(10), ..Default::default() };
+    build(entry, scene, &settings, &Options::new()).map(drop)
+}
+
+/// [`build`] without the memory check (for an algorithm that is not rendered).
+fn build_unchecked(entry: &AlgorithmEntry, scene: &Scene, settings: &crate::render::Settings, options: &Options) -> Result<Box<dyn crate::render::Algorithm>, i32> {
     entry.build(scene, settings, options).map_err(|e| {
         // An option of another algorithm: say whose it is.
         let foreign = options.names().find(|n| !entry.options.iter().any(|s| s.name == *n));
@@ -192,6 +347,10 @@ fn load_scene(path: &Path, resolution: Option<&str>) -> Result<Scene, i32> {
         eprintln!("error: {e}");
         EXIT_BAD_INPUT
     })?;
+    if scene.lights.is_empty() {
+        eprintln!("error: {}: the scene has no light (no [[lights]] entry and no object with `emission`, nor an MTL `Ke`): every image would be black", path.display());
+        return Err(EXIT_BAD_INPUT);
+    }
     if let Some(r) = resolution {
         let Some((w, h)) = parse_resolution(r) else {
             eprintln!("error: --resolution `{r}`: give WIDTHxHEIGHT, e.g. 256x256 (1 to 16384 each)");
@@ -204,6 +363,18 @@ fn load_scene(path: &Path, resolution: Option<&str>) -> Result<Scene, i32> {
 
 /// Runs the command line; returns the process exit code.
 pub fn run(cli: Cli) -> i32 {
+    ALLOW_OUTSIDE.store(cli.allow_outside_meshes, std::sync::atomic::Ordering::Relaxed);
+    // Ctrl-C, SIGTERM and SIGHUP: a render that asked for it (`INTERRUPT_ARMED`) stops at the end of
+    // its iteration and writes what it has; otherwise (or at the second signal) the process ends
+    // here, without leaving the temporary file of a write under way.
+    let _ = ctrlc::set_handler(|| {
+        use std::sync::atomic::Ordering::SeqCst;
+        if INTERRUPT_ARMED.load(SeqCst) && !INTERRUPT.swap(true, SeqCst) {
+            return;
+        }
+        crate::film::remove_partial_files();
+        std::process::exit(130);
+    });
     match cli.command {
         Command::Render(args) => render::run(args),
         Command::Exercises(args) => exercises::run_exercises(args),

@@ -18,10 +18,10 @@ pub struct MontageArgs {
     #[arg(long, value_delimiter = ',', default_value = "pt,bdpt,ppm,vcm")]
     pub algos: Vec<String>,
     /// Seconds per algorithm (equal time; whole iterations, at least one).
-    #[arg(long, conflicts_with = "spp")]
+    #[arg(long, conflicts_with = "spp", value_parser = super::seconds)]
     pub time: Option<f64>,
     /// Iterations per algorithm instead (equal samples). Default 16 unless --time is given.
-    #[arg(long)]
+    #[arg(long, value_parser = super::iterations)]
     pub spp: Option<u32>,
     /// A reference image (EXR or PFM, the scene's resolution) to measure each image against.
     #[arg(long)]
@@ -30,7 +30,7 @@ pub struct MontageArgs {
     #[arg(long)]
     pub resolution: Option<String>,
     /// Tiles per row (default: all in one row).
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     pub columns: Option<u32>,
     /// Show (and measure) only this part of each image, as X,Y,WIDTH,HEIGHT in pixels of the
     /// render (after --resolution); each tile is enlarged to at least 256 pixels wide.
@@ -39,7 +39,7 @@ pub struct MontageArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Worker threads (0 = all cores).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::threads)]
     pub threads: usize,
     /// The figure (.png); the single images go to the folder of the same name without the
     /// extension, as <algo>.exr.
@@ -136,17 +136,23 @@ pub(super) fn run(args: MontageArgs) -> i32 {
         }
         entry_options.push(options);
     }
+    // Every entry built (options checked, memory estimated) before anything renders.
+    let settings = Settings { max_length: scene_max, seed: args.seed, ..Settings::default() };
+    let mut algos = Vec::new();
     for (k, entry) in entries.iter().enumerate() {
-        let settings = Settings { max_length: scene_max, seed: args.seed, ..Settings::default() };
-        // The tile's name and its single image's file: the entry as given (`pm+glossy-threshold=50`).
-        let label = args.algos[k].trim().to_string();
-        let algo = match build(entry, &scene, &settings, &entry_options[k]) {
-            Ok(a) => a,
+        match build(entry, &scene, &settings, &entry_options[k]) {
+            Ok(a) => algos.push(a),
             Err(code) => return code,
-        };
+        }
+    }
+    for (k, algo) in algos.into_iter().enumerate() {
+        // The tile's name: the entry as given (`pm+glossy-threshold=50`); its single image's file
+        // the same with anything but letters, digits and `+=-_.,` replaced, so it stays in `dir`.
+        let label = args.algos[k].trim().to_string();
+        let file_name: String = label.chars().map(|c| if c.is_ascii_alphanumeric() || "+=-_.,".contains(c) { c } else { '_' }).collect();
         let (film, stats) = render_with_threads(&scene, algo.as_ref(), &settings, stop, args.threads, false, None);
         let full = film.image();
-        let file = dir.join(format!("{label}.exr"));
+        let file = dir.join(format!("{file_name}.exr"));
         if let Err(e) = full.save(&file) {
             eprintln!("error: cannot write {e}");
             return 1;

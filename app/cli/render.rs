@@ -5,8 +5,7 @@ use crate::chapters;
 use crate::render::{render_with_threads, Settings, Stop};
 use crate::sampling::Heuristic;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::Ordering;
 use std::time::Duration;
 
 #[derive(clap::Args, Debug)]
@@ -17,15 +16,15 @@ pub struct RenderArgs {
     #[arg(long, default_value = "pt")]
     pub algo: String,
     /// Iterations (one sample per pixel each). Default 16 unless --time is given.
-    #[arg(long, conflicts_with = "time")]
+    #[arg(long, conflicts_with = "time", value_parser = super::iterations)]
     pub spp: Option<u32>,
     /// Render for this many seconds instead (whole iterations; at least one).
-    #[arg(long)]
+    #[arg(long, value_parser = super::seconds)]
     pub time: Option<f64>,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Worker threads (0 = all cores).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::threads)]
     pub threads: usize,
     /// Maximum path segments, counting the one from the camera (default: the scene's, else 10).
     #[arg(long)]
@@ -119,17 +118,10 @@ pub(super) fn run(args: RenderArgs) -> i32 {
     for n in skipped.iter().chain(&algo.notes()) {
         eprintln!("note: {n}");
     }
-    let interrupt = Arc::new(AtomicBool::new(false));
-    {
-        let flag = interrupt.clone();
-        // A second Ctrl-C while the image is being written ends the process the usual way.
-        let _ = ctrlc::set_handler(move || {
-            if flag.swap(true, Ordering::SeqCst) {
-                std::process::exit(130);
-            }
-        });
-    }
-    let (film, stats) = render_with_threads(&scene, algo.as_ref(), &settings, stop, args.threads, !args.quiet, Some(&interrupt));
+    // Ctrl-C (or SIGTERM, SIGHUP) ends the render after its iteration and writes the image; a
+    // second one while it is written ends the process, its temporary file removed (`super::run`).
+    super::INTERRUPT_ARMED.store(true, Ordering::SeqCst);
+    let (film, stats) = render_with_threads(&scene, algo.as_ref(), &settings, stop, args.threads, !args.quiet, Some(&super::INTERRUPT));
     let image = film.image();
     let mut code = 0;
     for o in &outs {

@@ -17,7 +17,7 @@ pub struct TechniquesArgs {
     #[arg(long, default_value = "bdpt")]
     pub algo: String,
     /// Iterations per technique image.
-    #[arg(long, default_value_t = 16)]
+    #[arg(long, default_value_t = 16, value_parser = super::iterations)]
     pub spp: u32,
     /// Size of each technique image, as WIDTHxHEIGHT.
     #[arg(long, default_value = "160x160")]
@@ -25,7 +25,7 @@ pub struct TechniquesArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Worker threads (0 = all cores).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::threads)]
     pub threads: usize,
     /// MIS heuristic of the weighted images.
     #[arg(long, value_enum, default_value_t = Heuristic::Power)]

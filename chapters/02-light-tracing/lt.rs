@@ -40,10 +40,15 @@ pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
         let light_paths: Option<u64> = options.value(&LIGHT_PATHS)?;
         if let Some(n) = light_paths {
             require(n > 0, || "--light-paths 0: give at least one light path per iteration".into())?;
+            require(n <= MAX_LIGHT_PATHS, || format!("--light-paths {n}: give at most {MAX_LIGHT_PATHS} light paths per iteration (an iteration is not interrupted); more iterations trace more"))?;
         }
         Ok(Box::new(LightTracer { skipped: !scene.info.light_paths_contribute(), light_paths }))
     },
 };
+
+/// The most light paths one iteration traces (2²⁸, a minute or so): Ctrl-C ends a render between
+/// iterations.
+pub const MAX_LIGHT_PATHS: u64 = 1 << 28;
 
 /// `--light-paths N`: light paths per iteration (default: one per pixel).
 pub const LIGHT_PATHS: OptionSpec = OptionSpec { name: "light-paths", value: Some("N"), default: None, help: "lt: light paths per iteration (default: one per pixel)" };
@@ -159,6 +164,11 @@ impl Algorithm for LightTracer {
         for_each_light_path(settings, iteration, n, frame, |_, rng, splats| {
             Self::trace(scene, settings, n as f32, rng, splats);
         });
+    }
+
+    fn memory(&self, scene: &Scene, settings: &Settings) -> u64 {
+        let pixels = u64::from(scene.camera.width) * u64::from(scene.camera.height);
+        crate::render::splat_memory(self.light_paths.unwrap_or(pixels), settings.max_length)
     }
 
     fn skipped(&self) -> Vec<String> {

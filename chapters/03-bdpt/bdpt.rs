@@ -463,6 +463,10 @@ impl Algorithm for Bdpt {
         });
     }
 
+    fn memory(&self, scene: &Scene, settings: &Settings) -> u64 {
+        crate::render::splat_memory(u64::from(scene.camera.width) * u64::from(scene.camera.height), settings.max_length)
+    }
+
     fn skipped(&self) -> Vec<String> {
         let mut notes = Vec::new();
         if !self.hittable_lights {

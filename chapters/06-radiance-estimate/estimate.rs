@@ -69,6 +69,48 @@ pub const CAUSTIC_MAP: OptionSpec = OptionSpec { name: "caustic-map", value: Non
 /// Fewer photons than this within the maximum radius give no estimate (the lecture's 5).
 pub const MIN_PHOTONS: usize = 5;
 
+/// The most photons a map stores in one iteration (2²⁴, some 800 MB with its kd-tree): more would
+/// take minutes before the first image and may not fit in memory; more iterations average more
+/// photons instead.
+pub const MAX_STORED: u64 = 1 << 24;
+
+/// The range of a radius given as a fraction of the scene's bounding-sphere radius
+/// (`--max-radius`, `--merge-radius`): below 10⁻⁶ it is finer than 32-bit positions resolve
+/// (their relative precision is 6·10⁻⁸), so points would meet only by rounding and r² may
+/// underflow to 0 (an estimate of 0/0); above 10 one disc covers the whole scene many times.
+pub const RADIUS_FRACTION: (f32, f32) = (1e-6, 10.0);
+
+/// Checks `--name r`, a radius as a fraction of the scene's radius, against [`RADIUS_FRACTION`].
+///
+/// # Errors
+/// A radius out of range, named with its option.
+pub fn check_radius_fraction(name: &str, r: f32) -> Result<f32, String> {
+    let (lo, hi) = RADIUS_FRACTION;
+    let shown = if r != 0.0 && !(1e-3..1e6).contains(&r.abs()) { format!("{r:e}") } else { r.to_string() };
+    require(r >= lo && r <= hi, || format!("--{name} {shown}: give a fraction of the scene's radius from {lo:e} to {hi} (below, 32-bit positions cannot resolve the disc and r² underflows; above, one disc covers the scene)"))?;
+    Ok(r)
+}
+
+/// The memory of photon maps holding `photons` photons, in bytes: each photon (20 bytes) in the
+/// traced list and again in the kd-tree built from it, and the tree's index.
+#[must_use]
+pub fn map_memory(photons: u64) -> u64 {
+    photons * (2 * std::mem::size_of::<Photon>() as u64 + 8)
+}
+
+/// The largest `--k`: the estimate sorts its k nearest photons for every shading point.
+pub const MAX_K: usize = 1 << 16;
+
+/// `--photons`/`--caustic-photons` `n`, at most [`MAX_STORED`] (and at least 1 for the global map).
+///
+/// # Errors
+/// A count out of range, named with its option.
+pub fn check_stored(spec: &OptionSpec, n: u64, least: u64) -> Result<u64, String> {
+    require(n >= least, || format!("--{} {n}: give at least {least}", spec.name))?;
+    require(n <= MAX_STORED, || format!("--{} {n}: at most {MAX_STORED} photons are stored per iteration (more would take minutes before the first image and may not fit in memory); give more iterations instead", spec.name))?;
+    Ok(n)
+}
+
 /// The photon maps' options shared by chapters 6 and 7.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PhotonMapOptions {
@@ -92,14 +134,17 @@ impl PhotonMapOptions {
     pub fn parse(o: &Options) -> Result<Self, String> {
         let k: usize = o.get(&K)?;
         // Fewer than MIN_PHOTONS found give no estimate, so a smaller k would make every estimate 0.
+        require(k <= MAX_K, || format!("--k {k}: give at most {MAX_K} photons per estimate"))?;
         require(k >= MIN_PHOTONS, || format!("--k {k}: an estimate needs at least {MIN_PHOTONS} photons (fewer give none: the lecture's rule), so every estimate would be zero; give --k {MIN_PHOTONS} or more"))?;
         let max_radius: f32 = o.get(&MAX_RADIUS)?;
-        require(max_radius > 0.0 && max_radius.is_finite(), || format!("--max-radius {max_radius}: give a positive fraction of the scene's radius"))?;
+        check_radius_fraction(MAX_RADIUS.name, max_radius)?;
         let cone: Option<f32> = o.value(&CONE)?;
         if let Some(c) = cone {
             require(c >= 1.0 && c.is_finite(), || format!("--cone {c}: the cone filter's constant must be at least 1"))?;
         }
-        Ok(PhotonMapOptions { global: o.get(&PHOTONS)?, caustic: o.get(&CAUSTIC_PHOTONS)?, k, max_radius, cone })
+        let global = check_stored(&PHOTONS, o.get(&PHOTONS)?, 1)?;
+        let caustic = check_stored(&CAUSTIC_PHOTONS, o.get(&CAUSTIC_PHOTONS)?, 0)?;
+        Ok(PhotonMapOptions { global, caustic, k, max_radius, cone })
     }
 }
 
@@ -285,6 +330,10 @@ impl Algorithm for DirectVisualisation {
             let raster = px.as_vec2() + rng.uniform2();
             self.radiance(scene, settings, &map, camera.ray(raster), rng, scratch)
         });
+    }
+
+    fn memory(&self, _scene: &Scene, _settings: &Settings) -> u64 {
+        map_memory(self.photons.global + self.photons.caustic)
     }
 
     fn notes(&self) -> Vec<String> {

@@ -46,7 +46,7 @@ use crate::chapters::kdtree::KdTree;
 use crate::chapters::photons::{trace_photon_maps, Photon, PhotonSettings};
 use crate::film::Frame;
 use crate::geometry::Ray;
-use crate::options::{OptionSpec, Options};
+use crate::options::{require, OptionSpec, Options};
 use crate::render::{for_each_pixel_splatting, Algorithm, AlgorithmEntry, Settings};
 use crate::rng::Rng;
 use crate::scene::{Intersection, Scene};
@@ -60,6 +60,10 @@ pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     options: &[&PHOTONS, &CAUSTIC_PHOTONS, &K, &MAX_RADIUS, &CONE, &GATHER_RAYS, &PRECOMPUTE, &GLOSSY_THRESHOLD],
     new: |scene, _, options| Ok(Box::new(PhotonMapping::with_options(scene, options)?)),
 };
+
+/// The most final-gathering rays per camera vertex: above the lecture's production range (500–5000),
+/// and an iteration is not interrupted.
+pub const MAX_GATHER_RAYS: u32 = 8192;
 
 /// `--gather-rays N`: final-gathering rays per camera vertex (the lecture: 500–5000 in production;
 /// 64 here, where every pixel is sampled again each iteration).
@@ -155,7 +159,9 @@ impl PhotonMapping {
             Some(e) if !(e.is_finite() && e >= 0.0) => return Err(format!("--glossy-threshold {e}: give a Phong exponent, a finite number ≥ 0")),
             t => t,
         };
-        Ok(PhotonMapping { caustics: scene.info.specular, photons: PhotonMapOptions::parse(options)?, gather_rays: options.get(&GATHER_RAYS)?, precompute: options.flag(&PRECOMPUTE), glossy_threshold })
+        let gather_rays: u32 = options.get(&GATHER_RAYS)?;
+        require(gather_rays <= MAX_GATHER_RAYS, || format!("--gather-rays {gather_rays}: give at most {MAX_GATHER_RAYS} rays per camera vertex"))?;
+        Ok(PhotonMapping { caustics: scene.info.specular, photons: PhotonMapOptions::parse(options)?, gather_rays, precompute: options.flag(&PRECOMPUTE), glossy_threshold })
     }
 
     /// Radiance arriving along `ray` (a camera ray): the lights seen directly or through mirrors and
@@ -286,6 +292,12 @@ impl Algorithm for PhotonMapping {
             let raster = px.as_vec2() + rng.uniform2();
             self.radiance(scene, settings, &maps, camera.ray(raster), rng, scratch)
         });
+    }
+
+    fn memory(&self, _scene: &Scene, _settings: &Settings) -> u64 {
+        // The precomputed radiance: at most one record per global photon.
+        let precomputed = if self.precompute { self.photons.global } else { 0 };
+        crate::chapters::estimate::map_memory(self.photons.global + self.photons.caustic + precomputed)
     }
 
     fn skipped(&self) -> Vec<String> {

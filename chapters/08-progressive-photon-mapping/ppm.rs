@@ -39,7 +39,7 @@
 //! ```
 
 use crate::bsdf::Mode;
-use crate::chapters::estimate::{follow_specular, MAX_RADIUS, PHOTONS};
+use crate::chapters::estimate::{check_radius_fraction, check_stored, follow_specular, MAX_RADIUS, MAX_STORED, PHOTONS};
 use crate::chapters::kdtree::KdTree;
 use crate::hashgrid::HashGrid;
 use crate::chapters::photons::{trace_map, trace_paths, MapKind, Photon, PhotonSettings};
@@ -181,12 +181,14 @@ impl ProgressivePhotonMapping {
     /// A value that does not parse or cannot work, named with its option.
     pub fn with_options(options: &Options) -> Result<Self, String> {
         let max_radius: f32 = options.get(&MAX_RADIUS)?;
-        require(max_radius > 0.0 && max_radius.is_finite(), || format!("--max-radius {max_radius}: give a positive fraction of the scene's radius"))?;
+        check_radius_fraction(MAX_RADIUS.name, max_radius)?;
         let light_paths: Option<u64> = options.value(&LIGHT_PATHS)?;
         if let Some(n) = light_paths {
             require(n > 0, || "--light-paths 0: give at least one photon path per pass".into())?;
+            require(n <= MAX_STORED, || format!("--light-paths {n}: give at most {MAX_STORED} photon paths per pass; more passes average more"))?;
         }
-        Ok(ProgressivePhotonMapping { state: Mutex::new(None), photons: options.get(&PHOTONS)?, light_paths, max_radius, kd_tree: options.flag(&KD_TREE) })
+        let photons = check_stored(&PHOTONS, options.get(&PHOTONS)?, 1)?;
+        Ok(ProgressivePhotonMapping { state: Mutex::new(None), photons, light_paths, max_radius, kd_tree: options.flag(&KD_TREE) })
     }
 
     /// The measurement points as they stand after the iterations run so far (for the `ppm`
@@ -198,6 +200,14 @@ impl ProgressivePhotonMapping {
 }
 
 impl Algorithm for ProgressivePhotonMapping {
+    fn memory(&self, scene: &Scene, settings: &Settings) -> u64 {
+        // A measurement point and its emitted light per pixel, and a pass's photons with their
+        // search structure (with --light-paths, counted as up to 4 photons a path).
+        let pixels = u64::from(scene.camera.width) * u64::from(scene.camera.height);
+        let photons = self.light_paths.map_or(self.photons, |n| n * u64::from(settings.max_length.min(4)));
+        pixels * (std::mem::size_of::<(Option<MeasurementPoint>, Vec3)>() as u64) + crate::chapters::estimate::map_memory(photons)
+    }
+
     fn iteration(&self, scene: &Scene, settings: &Settings, iteration: u32, frame: &mut Frame) {
         let mut guard = self.state.lock().unwrap_or_else(|e| e.into_inner());
         if iteration == 0 {

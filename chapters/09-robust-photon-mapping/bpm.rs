@@ -87,8 +87,7 @@ pub fn merging_radius(settings: &Settings, options: &Options) -> Result<f32, Str
     let l = settings.max_length;
     require(l <= MAX_MERGE_LENGTH, || format!("--max-length {l}: merging stores a light vertex's path length in 14 bits, so give at most {MAX_MERGE_LENGTH} segments"))?;
     let r: f32 = options.get(&MERGE_RADIUS)?;
-    require(r > 0.0 && r.is_finite(), || format!("--merge-radius {r}: give a positive fraction of the scene's radius"))?;
-    Ok(r)
+    crate::chapters::estimate::check_radius_fraction(MERGE_RADIUS.name, r)
 }
 
 /// r_i² of iteration `iteration` (0-based): the Knaus–Zwicker schedule from r_1 = `merge_radius`
@@ -288,6 +287,10 @@ impl Algorithm for Bpm {
             let raster = px.as_vec2() + rng.uniform2();
             self.camera_path(scene, settings, &ctx, &lights, raster, rng)
         });
+    }
+
+    fn memory(&self, scene: &Scene, settings: &Settings) -> u64 {
+        LightVertices::memory(u64::from(scene.camera.width) * u64::from(scene.camera.height), settings.max_length, false)
     }
 
     fn skipped(&self) -> Vec<String> {

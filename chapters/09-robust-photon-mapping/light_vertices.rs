@@ -167,6 +167,16 @@ pub struct LightVertices {
 }
 
 impl LightVertices {
+    /// The memory of `paths` light subpaths of at most `max_length` segments, in bytes, as
+    /// [`LightVertices::trace`] stores them: each vertex packed for merging (with its place in the
+    /// search structure) and, if `keep_paths`, whole. A path is counted with up to 4 vertices (most
+    /// end sooner; the estimate is for refusing what cannot fit).
+    #[must_use]
+    pub fn memory(paths: u64, max_length: u32, keep_paths: bool) -> u64 {
+        let kept = if keep_paths { std::mem::size_of::<PathVertex>() as u64 } else { 0 };
+        paths * u64::from(max_length.min(4)) * (std::mem::size_of::<MergeVertex>() as u64 + 8 + kept)
+    }
+
     /// Traces `paths` light subpaths in parallel, path `i` with its own random stream, by
     /// `trace(rng, vertices, splats)`, which pushes the path's vertices (and may splat, as VCM's
     /// t = 1 techniques do). Keeps the vertices by path if `keep_paths`; if `search`, builds the

@@ -190,6 +190,11 @@ pub fn mis_constants(heuristic: Heuristic, r2: f32, light_paths: f32, merging: b
 }
 
 impl Algorithm for Vcm {
+    fn memory(&self, scene: &Scene, settings: &Settings) -> u64 {
+        let pixels = u64::from(scene.camera.width) * u64::from(scene.camera.height);
+        LightVertices::memory(pixels, settings.max_length, self.connections) + crate::render::splat_memory(pixels, settings.max_length)
+    }
+
     fn iteration(&self, scene: &Scene, settings: &Settings, iteration: u32, frame: &mut Frame) {
         let pixels = u64::from(frame.width * frame.height);
         let n_light = pixels as f32;
