@@ -225,15 +225,16 @@ fn fnv1a(h: &mut u64, bytes: &[u8]) {
 /// cesta version.
 fn reference_key(scene_path: &Path, scene: &Scene, algo: &str, seconds: f64, seed: u64) -> u64 {
     let mut h = 0xcbf2_9ce4_8422_2325u64;
-    let text = std::fs::read_to_string(scene_path).unwrap_or_default();
+    let read = |p: &Path, limit: u64| crate::load::read_regular(p, limit).unwrap_or_default();
+    let text = String::from_utf8(read(scene_path, crate::load::MAX_SCENE_BYTES)).unwrap_or_default();
     fnv1a(&mut h, text.as_bytes());
     let dir = scene_path.parent().unwrap_or(Path::new("."));
     if let Ok(value) = text.parse::<toml::Table>() {
         for object in value.get("objects").and_then(|o| o.as_array()).into_iter().flatten() {
             if let Some(file) = object.get("file").and_then(|f| f.as_str()) {
                 let obj = dir.join(file);
-                fnv1a(&mut h, &std::fs::read(&obj).unwrap_or_default());
-                fnv1a(&mut h, &std::fs::read(obj.with_extension("mtl")).unwrap_or_default());
+                fnv1a(&mut h, &read(&obj, crate::load::MAX_OBJ_BYTES));
+                fnv1a(&mut h, &read(&obj.with_extension("mtl"), crate::load::MAX_MTL_BYTES));
             }
         }
     }

@@ -11,6 +11,20 @@ pub struct Canvas {
     pub image: Image,
 }
 
+/// The largest figure, in pixels (16384², 3 GB of linear colour).
+pub const MAX_FIGURE_PIXELS: u64 = 1 << 28;
+
+/// Checks that a `width` × `height` figure (computed in 64 bits) can be composed.
+///
+/// # Errors
+/// Its size against the limit.
+pub fn check_figure(width: u64, height: u64) -> Result<(), String> {
+    if width * height > MAX_FIGURE_PIXELS || width > u64::from(u32::MAX) || height > u64::from(u32::MAX) {
+        return Err(format!("the figure would be {width}×{height} pixels, more than the {MAX_FIGURE_PIXELS} a figure may have: give a smaller --resolution, fewer tiles or a smaller crop"));
+    }
+    Ok(())
+}
+
 impl Canvas {
     /// A canvas filled with `background`.
     #[must_use]

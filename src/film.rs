@@ -297,12 +297,13 @@ mod tests {
             std::fs::write(tmp, b"half an image").unwrap();
             seen = Some(tmp.to_path_buf());
             remove_partial_files(); // what the signal handler does before it exits
+            assert!(!tmp.exists(), "the handler left {}", tmp.display());
             Err("interrupted".into())
         });
         let tmp = seen.unwrap();
         assert!(!tmp.exists() && !target.exists(), "left {}", tmp.display());
         write_atomically(&target, |tmp| std::fs::write(tmp, b"whole").map_err(|e| e.to_string())).unwrap();
-        assert!(PARTIAL.lock().unwrap().is_empty(), "a finished write is still listed");
+        assert!(!PARTIAL.lock().unwrap().iter().any(|p| p.starts_with(&dir)), "a finished write is still listed");
         assert_eq!(std::fs::read(&target).unwrap(), b"whole");
         let _ = std::fs::remove_dir_all(&dir);
     }

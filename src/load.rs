@@ -677,12 +677,15 @@ fn key(k: &str) -> Seg {
 /// are stored whole, so this bounds their memory (a few MB a thread).
 pub const MAX_PATH_LENGTH: u32 = 65_535;
 
-/// The largest coordinate or length a scene may give (10¹⁵): squares of lengths, which ray
-/// intersection computes, must stay finite in 32-bit floats (up to 3.4·10³⁸).
-pub const MAX_LENGTH: f32 = 1e15;
+/// The largest coordinate or length a scene may give (10⁹): what is computed from lengths must
+/// stay finite in 32-bit floats (up to 3.4·10³⁸) — squared distances, the squared length of a
+/// cross product of edges (the fourth power of a length), and a light's power, its emission
+/// (up to [`MAX_RADIOMETRIC`]) times its area.
+pub const MAX_LENGTH: f32 = 1e9;
 
-/// The smallest sphere radius and OBJ scale (10⁻¹⁵): their squares must stay normal 32-bit floats.
-pub const MIN_LENGTH: f32 = 1e-15;
+/// The smallest sphere radius and OBJ scale (10⁻⁹): their squares must stay normal 32-bit floats
+/// (and a sphere's area times its emission non-zero).
+pub const MIN_LENGTH: f32 = 1e-9;
 
 /// The largest emitted radiance, intensity or irradiance (10¹⁵): sums and squares of pixel values
 /// must stay finite in 32-bit floats.
@@ -718,7 +721,7 @@ fn check_dir(d: &Doc, path: &[Seg], v: Vec3) -> Result<Vec3, SceneError> {
 /// A position: every coordinate within ±[`MAX_LENGTH`].
 fn check_point(d: &Doc, path: &[Seg], v: Vec3) -> Result<Vec3, SceneError> {
     if v.abs().max_element() > MAX_LENGTH {
-        return Err(d.error(path, format!("coordinates must lie within ±{MAX_LENGTH:e} (squared distances must stay finite in 32-bit floats), got {:?}", v.to_array())));
+        return Err(d.error(path, format!("coordinates must lie within ±{MAX_LENGTH:e} (products of lengths must stay finite in 32-bit floats), got {:?}", v.to_array())));
     }
     Ok(v)
 }
@@ -729,7 +732,7 @@ fn check_length(d: &Doc, path: &[Seg], x: f32, what: &str) -> Result<f32, SceneE
         return Err(d.error(path, format!("{what} must be positive, got {x}")));
     }
     if !(MIN_LENGTH..=MAX_LENGTH).contains(&x) {
-        return Err(d.error(path, format!("{what} must lie from {MIN_LENGTH:e} to {MAX_LENGTH:e} (its square must stay a normal 32-bit float), got {x:e}")));
+        return Err(d.error(path, format!("{what} must lie from {MIN_LENGTH:e} to {MAX_LENGTH:e} (its square, area and power must stay finite, normal 32-bit floats), got {x:e}")));
     }
     Ok(x)
 }
@@ -987,7 +990,7 @@ fn mtl_material(file: &str, m: &tobj::Material) -> Material {
     let kd = Vec3::from(m.diffuse.unwrap_or([0.8; 3]));
     let ks = Vec3::from(m.specular.unwrap_or([0.0; 3]));
     let model = match mtl_kind(m.illumination_model, m.dissolve, ks, m.shininess) {
-        MtlKind::Dielectric => Model::Dielectric { ior: m.optical_density.unwrap_or(1.5), ior_outside: 1.0 },
+        MtlKind::Dielectric => Model::Dielectric { ior: m.optical_density.filter(|&n| n > 0.0).unwrap_or(1.5), ior_outside: 1.0 },
         MtlKind::Mirror => Model::Mirror { reflectance: if ks.max_element() > 0.0 { ks } else { Vec3::ONE } },
         MtlKind::Phong => Model::Phong { diffuse: kd, specular: ks, exponent: m.shininess.unwrap_or(1.0) },
         MtlKind::Diffuse => Model::Diffuse { albedo: kd },
@@ -1023,6 +1026,8 @@ pub const MAX_SCENE_BYTES: u64 = 256 << 20;
 pub const MAX_OBJ_BYTES: u64 = 4 << 30;
 /// The largest MTL file read (16 MB).
 pub const MAX_MTL_BYTES: u64 = 16 << 20;
+/// The most `mtllib` lines an OBJ may have (each is read).
+pub const MAX_MTLLIBS: usize = 64;
 
 /// The bytes of `path` if it is a regular file of at most `limit` bytes; else why not, in words
 /// ("a folder, not a file", "not a regular file: a device, pipe or socket", "no such file", its size
@@ -1066,7 +1071,8 @@ pub fn read_regular(path: &Path, limit: u64) -> Result<Vec<u8>, String> {
 /// Checks the values of an MTL file as strictly as the scene file's: colours are three finite
 /// numbers, reflectances (`Kd`, `Ks`, `Ka`, `Tf`) within [0, 1] and, where the material is Phong,
 /// `Kd + Ks` at most 1; `Ke` non-negative and at most [`MAX_RADIOMETRIC`]; `Ns` from 0 to
-/// [`MAX_EXPONENT`]; `Ni` positive; `d` and `Tr` within [0, 1]; `illum` 0 to 10. Errors name the
+/// [`MAX_EXPONENT`]; `Ni` from 0 to 10⁶, and positive where the material is a dielectric; `d` and
+/// `Tr` within [0, 1]; `illum` 0 to 10. Errors name the
 /// MTL file, the line, and the field as `material.key`.
 fn check_mtl(file: &Path, text: &str) -> Result<(), SceneError> {
     struct Current {
@@ -1076,11 +1082,16 @@ fn check_mtl(file: &Path, text: &str) -> Result<(), SceneError> {
         illum: Option<u8>,
         dissolve: Option<f32>,
         shininess: Option<f32>,
+        ior: Option<(f32, usize)>,
     }
     let error = |line: usize, field: String, message: String| SceneError { file: file.to_path_buf(), line: Some(line), column: None, field, message };
     // The Phong rule at the end of each material: diffuse + specular at most 1.
     let finish = |m: &Current| -> Result<(), SceneError> {
-        if matches!(mtl_kind(m.illum, m.dissolve, m.ks.0, m.shininess), MtlKind::Phong) && (m.kd.0 + m.ks.0).max_element() > 1.0 {
+        let kind = mtl_kind(m.illum, m.dissolve, m.ks.0, m.shininess);
+        if let (MtlKind::Dielectric, Some((ior, line))) = (&kind, m.ior) {
+            check_ior(ior).map_err(|why| error(line, format!("{}.Ni", m.name), why))?;
+        }
+        if matches!(kind, MtlKind::Phong) && (m.kd.0 + m.ks.0).max_element() > 1.0 {
             return Err(error(m.ks.1.max(m.kd.1), format!("{}.Ks", m.name), format!("Kd + Ks must not exceed 1 in any channel (energy conservation), got Kd {:?} and Ks {:?}", m.kd.0.to_array(), m.ks.0.to_array())));
         }
         Ok(())
@@ -1096,7 +1107,7 @@ fn check_mtl(file: &Path, text: &str) -> Result<(), SceneError> {
             if let Some(m) = &current {
                 finish(m)?;
             }
-            current = Some(Current { name: args.join(" "), kd: (Vec3::splat(0.8), 0), ks: (Vec3::ZERO, 0), illum: None, dissolve: None, shininess: None });
+            current = Some(Current { name: args.join(" "), kd: (Vec3::splat(0.8), 0), ks: (Vec3::ZERO, 0), illum: None, dissolve: None, shininess: None, ior: None });
             continue;
         }
         let field = format!("{}.{k}", current.as_ref().map_or("(before newmtl)", |m| m.name.as_str()));
@@ -1137,14 +1148,20 @@ fn check_mtl(file: &Path, text: &str) -> Result<(), SceneError> {
                 }
             }
             "Ni" => {
+                // Exporters write `Ni 0` on materials that do not refract: only a dielectric's
+                // must be an index of refraction (checked at the material's end).
                 let v = numbers(1)?;
-                check_ior(v[0]).map_err(|why| error(line, field.clone(), why))?;
+                within(&v, 0.0, 1e6, "an index of refraction")?;
+                if let Some(m) = current.as_mut() {
+                    m.ior = Some((v[0], line));
+                }
             }
             "d" | "Tr" => {
                 let v = numbers(1)?;
                 within(&v, 0.0, 1.0, "a dissolve")?;
-                if let Some(m) = current.as_mut() {
-                    m.dissolve = Some(if k == "d" { v[0] } else { 1.0 - v[0] });
+                // Only `d` selects a dielectric (the MTL reader ignores `Tr`).
+                if let (Some(m), "d") = (current.as_mut(), k) {
+                    m.dissolve = Some(v[0]);
                 }
             }
             "illum" => {
@@ -1210,13 +1227,22 @@ fn load_obj(d: &Doc, field: &[Seg], name: &str, options: LoadOptions, b: &mut Sc
     let obj_dir = path.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf);
     // The MTL files the OBJ names: resolved and checked like the OBJ, read bounded, their values
     // validated with their lines (tobj's own errors have none).
+    // With `material` given the MTL files are not read at all.
     let mtl_error: std::cell::RefCell<Option<SceneError>> = std::cell::RefCell::new(None);
+    let mtllibs = std::cell::Cell::new(0usize);
     let opts = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
     let loaded = tobj::load_obj_buf(&mut std::io::BufReader::new(&bytes[..]), &opts, |mtl: &Path| {
         let fail = |e: SceneError| {
             mtl_error.borrow_mut().get_or_insert(e);
             Err(tobj::LoadError::OpenFileFailed)
         };
+        if mesh_desc.override_m.is_some() || mtl_error.borrow().is_some() {
+            return Err(tobj::LoadError::OpenFileFailed);
+        }
+        mtllibs.set(mtllibs.get() + 1);
+        if mtllibs.get() > MAX_MTLLIBS {
+            return fail(d.error(field, format!("{} names more than {MAX_MTLLIBS} MTL files (`mtllib` lines)", shown.display())));
+        }
         let mtl_name = mtl.to_string_lossy();
         let shown_mtl = shown.parent().unwrap_or(Path::new(".")).join(mtl);
         let mtl_path = match resolve(d, field, &obj_dir, &mtl_name, "MTL file", options) {

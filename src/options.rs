@@ -178,7 +178,9 @@ impl Kind for usize {
 impl Kind for f32 {
     fn parse_text(text: &str) -> Result<Self, String> {
         let x: f64 = text.parse().map_err(|_| "not a number".to_string())?;
-        check_f32(x)
+        check_f32(x)?;
+        // The value itself rounded once, from the text (as `str::parse::<f32>` always did).
+        text.parse::<f32>().map_err(|_| "not a number".to_string())
     }
 }
 

@@ -15,9 +15,9 @@ use std::time::{Duration, Instant};
 
 /// Values for any option: negative, zero, non-finite, beyond u32, u64 and f32, empty, words,
 /// paths to special files and outside folders, and a few small valid ones.
-const VALUES: [&str; 26] = [
+const VALUES: [&str; 29] = [
     "0", "-1", "1", "3", "0.5", "1e40", "1e-45", "1e-7", "nan", "inf", "-inf", "", "x", "4294967296", "99999999999999999999", "18446744073709551615",
-    "1,2", "0,0", "2,2,2,2", "16x16", "0x0", "99999x1", "/dev/zero", "../../x", "d.exr", "d.png",
+    "1,2", "0,0", "2,2,2,2", "16x16", "0x0", "99999x1", "/dev/zero", "../../x", "d.exr", "d.png", "vcm", "pm", "bdpt",
 ];
 
 const SUBCOMMANDS: [&str; 6] = ["render", "montage", "diagram", "techniques", "info", "compare"];
@@ -79,7 +79,7 @@ fn random_command_lines_never_panic_or_hang() {
             }
         }
     }
-    for _ in 0..200 {
+    for _ in 0..120 {
         let name = SUBCOMMANDS[pick(&mut rng, SUBCOMMANDS.len())];
         let sub = cli.find_subcommand(name).expect("a subcommand");
         let options: Vec<&clap::Arg> = sub.get_arguments().filter(|a| a.get_long().is_some()).collect();

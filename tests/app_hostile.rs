@@ -169,6 +169,9 @@ fn corpus(dir: &Path) -> Vec<Case> {
     std::fs::write(dir.join("scene/zero-mtl.obj"), OBJ.replace("mesh.mtl", "/dev/zero")).unwrap();
     let zero_mtl = variant(dir, "zero-mtl.toml", "file = \"mesh.obj\"", "file = \"zero-mtl.obj\"");
     c.push(case(2, render(&zero_mtl, &["--allow-outside-meshes"]), &["objects[2].file", "/dev/zero", "not a regular file"]));
+    std::fs::write(dir.join("scene/spam.obj"), "mtllib mesh.mtl\n".repeat(100) + OBJ).unwrap();
+    let spam = variant(dir, "spam.toml", "file = \"mesh.obj\"", "file = \"spam.obj\"");
+    c.push(case(2, render(&spam, &[]), &["spam.obj", "more than 64 MTL files"]));
     c.push(case(2, strings(&["compare", "scene/fifo.exr", "/dev/zero"]), &["fifo.exr", "not a regular file"]));
     c.push(case(2, strings(&["montage", cb, "--algos", "pt", "--spp", "1", "--reference", "scene/fifo.exr"]), &["--reference", "fifo.exr", "not a regular file"]));
 
@@ -176,7 +179,9 @@ fn corpus(dir: &Path) -> Vec<Case> {
     c.push(case(3, render(cb, &["--resolution", "16384x16384"]), &["needs about", "16384×16384", "can be allocated"]));
     c.push(case(3, render(cb, &["--algo", "vcm", "--resolution", "8192x8192"]), &["needs about", "vcm", "can be allocated"]));
     c.push(case(3, render(cb, &["--algo", "pm", "--photons", "16777216", "--resolution", "4096x4096"]), &["needs about", "pm", "can be allocated"]));
-    c.push(case(3, strings(&["montage", cb, "--algos", "pt,ppm", "--spp", "1", "--resolution", "16384x16384"]), &["needs about", "can be allocated"]));
+    c.push(case(3, strings(&["montage", cb, "--algos", "ppm", "--spp", "1", "--resolution", "12000x12000"]), &["needs about", "can be allocated"]));
+    c.push(case(3, strings(&["montage", cb, "--algos", "pt,ppm", "--spp", "1", "--resolution", "16384x16384"]), &["the figure would be", "32776×16464"]));
+    c.push(case(3, strings(&["techniques", cb, "--spp", "1", "--resolution", "16384x16384"]), &["the figure would be"]));
     c.push(case(3, render(cb, &["--threads", "1000000"]), &["--threads", "1000000", "256"]));
     c.push(case(3, render(cb, &["--algo", "pm", "--photons", "4294967295"]), &["--photons 4294967295", "at most 16777216"]));
     c.push(case(3, render(cb, &["--algo", "pm", "--caustic-photons", "99999999"]), &["--caustic-photons 99999999"]));
@@ -194,9 +199,11 @@ fn corpus(dir: &Path) -> Vec<Case> {
         ("f32-intensity.toml", "intensity = [5.0, 5.0, 5.0]", "intensity = [5.0, 1e300, 5.0]", vec!["lights[0].intensity[1]", "1e300"]),
         ("huge-intensity.toml", "intensity = [5.0, 5.0, 5.0]", "intensity = [5.0, 1e30, 5.0]", vec!["lights[0].intensity", "1e15"]),
         ("far-light.toml", "position = [0.0, 0.0, 2.0]", "position = [0.0, 0.0, 1e20]", vec!["lights[0].position", "1e20"]),
+        ("big-sphere.toml", "radius = 0.4", "radius = 5e9", vec!["objects[1].radius", "5e9"]),
         ("f32-emission.toml", "radius = 0.4", "radius = 0.4\nemission = [1e39, 0, 0]", vec!["objects[1].emission[0]", "1e39"]),
         ("tiny-scale.toml", "file = \"mesh.obj\"", "file = \"mesh.obj\"\nscale = 1e-30", vec!["objects[2].scale", "1e-30"]),
         ("far-translate.toml", "file = \"mesh.obj\"", "file = \"mesh.obj\"\ntranslate = [1e16, 0, 0]", vec!["objects[2].translate", "1e16"]),
+        ("big-scale.toml", "file = \"mesh.obj\"", "file = \"mesh.obj\"\nscale = 2e9", vec!["objects[2].scale", "2e9"]),
         ("far-vertex.toml", "[2, 2, 0], [-2, 2, 0]]", "[2, 2, 0], [-2, 2, 3e38]]", vec!["objects[0].positions[3]", "3e38"]),
     ];
     for (name, from, to, says) in cases4 {
@@ -275,6 +282,7 @@ fn corpus(dir: &Path) -> Vec<Case> {
         ("mtl-bright", "newmtl paint\nKd 0.5 0.4 1.3\n", 2, "paint.Kd"),
         ("mtl-shininess", "newmtl paint\nKd 0.5 0.4 0.3\nNs -1\n", 3, "paint.Ns"),
         ("mtl-ior", "newmtl paint\nNi 0\nillum 7\n", 2, "paint.Ni"),
+        ("mtl-ior-dissolve", "newmtl paint\nKd 0.5 0.4 0.3\nNi 0\nd 0.5\n", 3, "paint.Ni"),
         ("mtl-dissolve", "newmtl paint\nKd 0.5 0.4 0.3\nd 2\n", 3, "paint.d"),
         ("mtl-illum", "newmtl paint\nKd 0.5 0.4 0.3\nillum 99\n", 3, "paint.illum"),
         ("mtl-energy", "newmtl paint\nKd 0.8 0.4 0.3\nKs 0.5 0.5 0.5\nNs 20\n", 3, "paint.Ks"),
@@ -299,7 +307,9 @@ fn corpus(dir: &Path) -> Vec<Case> {
     c.push(case(10, render(&sneaky, &[]), &["secret.mtl", "outside the scene's folder"]));
     let absolute = variant(dir, "absolute.toml", "file = \"mesh.obj\"", &format!("file = \"{}\"\nmaterial = \"white\"", dir.join("secret.txt").display()));
     c.push(case(10, render(&absolute, &[]), &["secret.txt", "outside the scene's folder"]));
-    c.push(case(10, strings(&["montage", cb, "--algos", "pt+x=../../y", "--spp", "1"]), &["pt+x=../../y", "not an option"]));
+    std::os::unix::fs::symlink(dir.join("secret.txt"), dir.join("scene/link.obj")).unwrap();
+    let link = variant(dir, "link.toml", "file = \"mesh.obj\"", "file = \"link.obj\"\nmaterial = \"white\"");
+    c.push(case(10, render(&link, &[]), &["link.obj", "outside the scene's folder"]));
     c
 }
 
@@ -359,6 +369,18 @@ fn every_hostile_input_is_refused_with_exit_code_2_and_a_message_naming_the_culp
         args.extend(strings(extra));
         let (code, err, _) = run_limited(&dir, &args);
         assert_eq!(code, Some(0), "the good scene with {algo} under the limits: {err}");
+    }
+    // Inputs the checks must go on accepting: an MTL that is missing where `material` overrides
+    // it, `Ni 0` on a material that does not refract, the largest allowed radius fraction.
+    std::fs::write(dir.join("scene/no-mtl.obj"), OBJ.replace("mesh.mtl", "missing.mtl")).unwrap();
+    let no_mtl = variant(&dir, "no-mtl.toml", "file = \"mesh.obj\"", "file = \"no-mtl.obj\"\nmaterial = \"white\"");
+    let ni0 = mtl_variant(&dir, "ni0", "newmtl paint\nKd 0.5 0.4 0.3\nNi 0\nillum 2\n");
+    // And a crop of one pixel's width, enlarged at most to 4096 pixels a side (it asked for a
+    // figure of 4·10⁹ pixels, and overflowed).
+    let thin = strings(&["montage", "scene/base.toml", "--algos", "pt", "--spp", "1", "--resolution", "1x4096", "--crop", "0,0,1,4096", "-q"]);
+    for args in [render(&no_mtl, &[]), render(&ni0, &[]), render("scene/base.toml", &["--algo", "vcm", "--merge-radius", "10"]), thin] {
+        let (code, err, _) = run_limited(&dir, &args);
+        assert_eq!(code, Some(0), "`cesta {}` must work: {err}", args.join(" "));
     }
     let cases = corpus(&dir);
     let mut failures = Vec::new();

@@ -9,7 +9,14 @@ mod common;
 use cesta::load::load_str;
 use cesta::rng::Rng;
 use common::SHIPPED_SCENES;
+use cesta::bsdf::Model;
+use glam::Vec3;
 use std::path::{Path, PathBuf};
+
+/// Every channel in [0, 1] (and finite).
+fn in_unit(v: Vec3) -> bool {
+    v.is_finite() && v.min_element() >= 0.0 && v.max_element() <= 1.0
+}
 
 /// Replacement values for a number: the edges of what the format accepts and beyond.
 const VALUES: [&str; 16] = ["0", "-1", "-0.0", "1e40", "-1e40", "1e-45", "nan", "inf", "-inf", "\"x\"", "[]", "[1, 2]", "true", "{}", "99999999999999999999", "0.5"];
@@ -189,7 +196,22 @@ fn mutated_mtl_and_obj_files_never_panic_and_errors_name_the_file() {
             panic!("case {case}: the loader panicked on the MTL\n{m}\nand the OBJ\n{o}");
         };
         match result {
-            Ok(_) => accepted += 1,
+            Ok(s) => {
+                accepted += 1;
+                // What was accepted is what the scene format allows, as the scene file's own.
+                for mat in &s.materials {
+                    let ok = match &mat.model {
+                        Model::Diffuse { albedo } => in_unit(*albedo),
+                        Model::Phong { diffuse, specular, exponent } => in_unit(*diffuse) && in_unit(*specular) && (*diffuse + *specular).max_element() <= 1.0 && exponent.is_finite() && *exponent >= 0.0,
+                        Model::Mirror { reflectance } => in_unit(*reflectance),
+                        Model::Dielectric { ior, ior_outside } => ior.is_finite() && *ior > 0.0 && *ior_outside > 0.0,
+                    };
+                    assert!(ok, "case {case}: accepted the material {mat:?} from the MTL\n{m}");
+                }
+                for l in &s.lights {
+                    assert!(format!("{l:?}").find("NaN").is_none() && !format!("{l:?}").contains("inf"), "case {case}: accepted the light {l:?}");
+                }
+            }
             Err(e) => {
                 rejected += 1;
                 let shown = e.to_string();

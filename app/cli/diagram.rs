@@ -102,6 +102,13 @@ pub(super) fn run(args: &DiagramArgs) -> i32 {
     if args.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() != Some("png") {
         return bad(format!("--out {}: a diagram is written as .png", args.out.display()));
     }
+    // Diagrams that record paths render frames at the scene's resolution: refuse what cannot fit
+    // (counted for vcm, the largest).
+    if let Some(vcm) = chapters::find("vcm") {
+        if let Err(code) = super::check_memory_at_defaults(&scene, vcm) {
+            return code;
+        }
+    }
     let o = DiagramOptions { algo: args.algo.clone(), pixel, paths: args.paths, view, settings, options, photons: args.photons };
     let drawing = match kind.diagram(&scene, &o) {
         Ok(d) => d,

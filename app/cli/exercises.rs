@@ -315,7 +315,8 @@ fn teacher(dir: &Path) -> i32 {
             // Read only regular files of at most 1 MB (a hand-in may be a pipe, a device or a
             // link to one); anything else is graded as not handed in, and said.
             let handed_in = s.join(e.file);
-            let text = match crate::load::read_regular(&handed_in, 1 << 20).and_then(|b| String::from_utf8(b).map_err(|_| "it is not UTF-8 text".to_string())) {
+            let link = handed_in.symlink_metadata().is_ok_and(|m| m.file_type().is_symlink());
+            let text = match (if link { Err("it is a link: hand in the file itself".to_string()) } else { crate::load::read_regular(&handed_in, 1 << 20) }).and_then(|b| String::from_utf8(b).map_err(|_| "it is not UTF-8 text".to_string())) {
                 Ok(t) => t,
                 Err(why) => {
                     if handed_in.symlink_metadata().is_ok() {

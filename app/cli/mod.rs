@@ -367,6 +367,19 @@ pub fn run(cli: Cli) -> i32 {
     // Ctrl-C, SIGTERM and SIGHUP: a render that asked for it (`INTERRUPT_ARMED`) stops at the end of
     // its iteration and writes what it has; otherwise (or at the second signal) the process ends
     // here, without leaving the temporary file of a write under way.
+    // A signal ignored when the program started (SIGHUP under `nohup`, SIGINT for a background job
+    // of a script) stays ignored.
+    #[cfg(unix)]
+    let ignored: Vec<libc::c_int> = [libc::SIGINT, libc::SIGTERM, libc::SIGHUP]
+        .into_iter()
+        .filter(|&sig| {
+            // SAFETY: sigaction with a null new action only reads the current disposition into `old`.
+            unsafe {
+                let mut old: libc::sigaction = std::mem::zeroed();
+                libc::sigaction(sig, std::ptr::null(), &mut old) == 0 && old.sa_sigaction == libc::SIG_IGN
+            }
+        })
+        .collect();
     let _ = ctrlc::set_handler(|| {
         use std::sync::atomic::Ordering::SeqCst;
         if INTERRUPT_ARMED.load(SeqCst) && !INTERRUPT.swap(true, SeqCst) {
@@ -375,6 +388,13 @@ pub fn run(cli: Cli) -> i32 {
         crate::film::remove_partial_files();
         std::process::exit(130);
     });
+    #[cfg(unix)]
+    for sig in ignored {
+        // SAFETY: setting a signal back to SIG_IGN installs no handler.
+        unsafe {
+            libc::signal(sig, libc::SIG_IGN);
+        }
+    }
     match cli.command {
         Command::Render(args) => render::run(args),
         Command::Exercises(args) => exercises::run_exercises(args),

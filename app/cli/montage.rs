@@ -136,6 +136,19 @@ pub(super) fn run(args: MontageArgs) -> i32 {
         }
         entry_options.push(options);
     }
+    // The figure's size, before anything renders.
+    {
+        let (w, h) = crop.map_or((u64::from(scene.camera.width), u64::from(scene.camera.height)), |(_, _, w, h)| {
+            let k = u64::from(256u32.div_ceil(w).min(4096 / w.max(h).min(4096)).max(1));
+            (u64::from(w) * k, u64::from(h) * k)
+        });
+        let n = entries.len() as u64;
+        let columns = u64::from(args.columns.unwrap_or(n as u32)).clamp(1, n);
+        if let Err(m) = crate::app::figure::check_figure(columns * (w + 4), n.div_ceil(columns) * (h + 80)) {
+            eprintln!("error: {m}");
+            return EXIT_BAD_INPUT;
+        }
+    }
     // Every entry built (options checked, memory estimated) before anything renders.
     let settings = Settings { max_length: scene_max, seed: args.seed, ..Settings::default() };
     let mut algos = Vec::new();
@@ -170,8 +183,9 @@ pub(super) fn run(args: MontageArgs) -> i32 {
         tiles.push((image, caption));
     }
     if let Some((x, y, w, h)) = crop {
-        // Small crops enlarged (nearest pixel), so that a reader sees the pixels.
-        let k = 256u32.div_ceil(w).max(1);
+        // Small crops enlarged (nearest pixel), so that a reader sees the pixels (to at most
+        // 4096 pixels a side).
+        let k = 256u32.div_ceil(w).min(4096 / w.max(h).min(4096)).max(1);
         for (img, caption) in &mut tiles {
             *img = Image { width: w * k, height: h * k, pixels: (0..w * k * h * k).map(|i| img.pixels[((i / (w * k) / k) * w + (i % (w * k)) / k) as usize]).collect() };
             caption.push(format!("crop {x},{y} {w}x{h}"));

@@ -90,6 +90,10 @@ pub(super) fn run(args: TechniquesArgs) -> i32 {
     let title_h = 12 * size + gap;
     let cols = args.max_k + 2;
     let rows = 2 * (args.max_k - args.min_k + 1);
+    if let Err(m) = crate::app::figure::check_figure(u64::from(margin) + u64::from(cols) * u64::from(w + gap), u64::from(title_h) + u64::from(rows) * u64::from(h + gap)) {
+        eprintln!("error: {m}");
+        return EXIT_BAD_INPUT;
+    }
     let mut canvas = Canvas::new(margin + cols * (w + gap), title_h + rows * (h + gap), Vec3::splat(0.02));
     let scene_name = args.scene.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
     canvas.label(0, 0, &format!("{scene_name}: (s,t) techniques, {} spp, x2^(k-1)", args.spp), size);
