@@ -4,6 +4,11 @@
 //! whose radius holds about 50 photons on average; memory per photon.
 //!
 //! Run: `cargo bench --bench kdtree` (all three sizes), or `cargo bench --bench kdtree -- 100000`.
+//!
+//! Then chapter 5's k-NN side by side with the `kiddo` crate's `ImmutableKdTree` (the best-kept
+//! Rust kd-tree; a dev-dependency, for this comparison only) on the queries of a real render: 2·10⁵
+//! photons of the box, k = 50 within `pm`'s largest radius (0.1 of the scene's radius), at the
+//! points the camera rays of a 256² render hit, one thread, alternated rounds, the best of each.
 
 use cesta::chapters::kdtree::KdTree;
 use cesta::hashgrid::HashGrid;
@@ -19,6 +24,7 @@ fn main() {
         if args.is_empty() { vec![100_000, 1_000_000, 10_000_000] } else { args }
     };
     let scene = cesta::load::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell-box.toml")).unwrap();
+    against_kiddo(&scene);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     println!("{:>10} {:>9} {:>9} {:>12} {:>12} {:>12} {:>8} {:>8}", "photons", "kd build", "grid bld", "kNN50 q/s", "kd range q/s", "grid q/s", "kd B/ph", "grid B/ph");
     for n in sizes {
@@ -72,4 +78,52 @@ fn main() {
             found as f64 / queries.len() as f64
         );
     }
+}
+
+/// Chapter 5's k-NN against kiddo's on the queries of a render (see the header).
+fn against_kiddo(scene: &cesta::scene::Scene) {
+    use kiddo::{ImmutableKdTree, SquaredEuclidean};
+    use std::num::NonZero;
+    let n = 200_000;
+    let s = PhotonSettings { global: n, caustic: 0, max_length: 10, seed: 1, iteration: 0 };
+    let mut map = trace_map(scene, &s, MapKind::Global, n);
+    map.photons.truncate(n as usize);
+    let points: Vec<[f32; 3]> = map.photons.iter().map(|p| p.position().to_array()).collect();
+    let tree = KdTree::build(map.photons);
+    let theirs: ImmutableKdTree<f32, 3> = ImmutableKdTree::new_from_slice(&points);
+    // The query points: where the camera rays of a 256² render first hit the scene.
+    let cam = scene.camera.with_resolution(256, 256);
+    let queries: Vec<glam::Vec3> = (0..256 * 256)
+        .filter_map(|i| scene.intersect(&cam.ray(glam::Vec2::new((i % 256) as f32 + 0.5, (i / 256) as f32 + 0.5))).map(|h| h.p))
+        .collect();
+    let r = 0.1 * scene.bound_radius;
+    let k = 50;
+    let (mut ours, mut kiddo_best) = (f64::INFINITY, f64::INFINITY);
+    let (mut found_ours, mut found_theirs) = (0usize, 0usize);
+    let mut out = Vec::new();
+    for _ in 0..5 {
+        let t = Instant::now();
+        found_ours = 0;
+        for q in &queries {
+            tree.nearest(*q, k, r * r, &mut out);
+            found_ours += out.len();
+        }
+        ours = ours.min(t.elapsed().as_secs_f64());
+        let t = Instant::now();
+        found_theirs = 0;
+        for q in &queries {
+            found_theirs += theirs.nearest_n_within::<SquaredEuclidean>(&q.to_array(), r * r, NonZero::new(k).unwrap(), false).len();
+        }
+        kiddo_best = kiddo_best.min(t.elapsed().as_secs_f64());
+    }
+    // The same photons are found (a different one only where two lie at exactly the same distance).
+    assert!((found_ours as f64 - found_theirs as f64).abs() <= 1e-4 * found_ours as f64, "{found_ours} against {found_theirs} photons found");
+    let q = queries.len() as f64;
+    println!(
+        "k-NN on a render's {} query points, {n} photons, k = {k}: chapter 5 {:.0} queries/s, kiddo {:.0} queries/s: kiddo/chapter 5 = {:.2}",
+        queries.len(),
+        q / ours,
+        q / kiddo_best,
+        ours / kiddo_best
+    );
 }

@@ -35,8 +35,9 @@ const SCENES: [(&str, u32, &str); 5] = [
     ("cornell-large-glass-point.toml", 4, "large glass, point"),
 ];
 
-/// (cesta's algorithm, SmallVCM's, iterations per run): about two seconds of SmallVCM each.
-const ALGOS: [(&str, &str, u32); 6] = [("pt", "pt", 8), ("lt", "lt", 12), ("ppm", "ppm", 8), ("bpm", "bpm", 4), ("bdpt", "bpt", 4), ("vcm", "vcm", 3)];
+/// (cesta's algorithm, SmallVCM's, iterations per run): about two seconds of SmallVCM each, and
+/// even (SmallVCM gives each thread whole iterations).
+const ALGOS: [(&str, &str, u32); 6] = [("pt", "pt", 8), ("lt", "lt", 12), ("ppm", "ppm", 8), ("bpm", "bpm", 4), ("bdpt", "bpt", 4), ("vcm", "vcm", 4)];
 
 /// Runs `cmd`, returns its wall time; panics with its output if it fails.
 fn timed(mut cmd: Command) -> Duration {

@@ -1236,7 +1236,10 @@ fn load_obj(d: &Doc, field: &[Seg], name: &str, options: LoadOptions, b: &mut Sc
             mtl_error.borrow_mut().get_or_insert(e);
             Err(tobj::LoadError::OpenFileFailed)
         };
-        if mesh_desc.override_m.is_some() || mtl_error.borrow().is_some() {
+        // Under a `material` override an MTL that is missing or unusable is ignored (only its
+        // `Ke` would be used); one outside the scene's folder is refused all the same.
+        let tolerated = mesh_desc.override_m.is_some();
+        if mtl_error.borrow().is_some() {
             return Err(tobj::LoadError::OpenFileFailed);
         }
         mtllibs.set(mtllibs.get() + 1);
@@ -1247,14 +1250,16 @@ fn load_obj(d: &Doc, field: &[Seg], name: &str, options: LoadOptions, b: &mut Sc
         let shown_mtl = shown.parent().unwrap_or(Path::new(".")).join(mtl);
         let mtl_path = match resolve(d, field, &obj_dir, &mtl_name, "MTL file", options) {
             Ok(p) => p,
+            Err(_) if tolerated && std::fs::canonicalize(obj_dir.join(mtl)).is_err() => return Err(tobj::LoadError::OpenFileFailed),
             Err(e) => return fail(e),
         };
         let text = match read_regular(&mtl_path, MAX_MTL_BYTES).and_then(|b| String::from_utf8(b).map_err(|_| "it is not UTF-8 text".to_string())) {
             Ok(t) => t,
+            Err(_) if tolerated => return Err(tobj::LoadError::OpenFileFailed),
             Err(why) => return fail(d.error(field, format!("cannot read the MTL file {}: {why}", shown_mtl.display()))),
         };
         if let Err(e) = check_mtl(&shown_mtl, &text) {
-            return fail(e);
+            return if tolerated { Err(tobj::LoadError::OpenFileFailed) } else { fail(e) };
         }
         tobj::load_mtl_buf(&mut std::io::BufReader::new(text.as_bytes()))
     });
