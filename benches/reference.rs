@@ -10,7 +10,8 @@
 //! Run: `cargo bench --bench reference` (all), or `cargo bench --bench reference -- pt` to filter
 //! by algorithm name. Every measurement runs once per round, the rounds one after the other, and
 //! the median of its rounds is printed with their range: `CESTA_BENCH_ROUNDS=N` sets the rounds
-//! (default 3), `CESTA_BENCH_SECONDS=N` the time of one measurement (default 4).
+//! (default 3), `CESTA_BENCH_SECONDS=N` the time of one measurement (default 4),
+//! `CESTA_BENCH_THREADS=N` the worker threads (default 2; 1 and 2 give the parallel efficiency).
 //!
 //! `ppm-kd`, `bpm-kd` and `vcm-kd` are `ppm`, `bpm` and `vcm` searching their photons or light
 //! vertices with chapter 5's kd-tree instead of the hash grid (`--kd-tree`):
@@ -85,6 +86,7 @@ fn main() {
     let filter: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with('-')).collect();
     let seconds: f64 = cesta::app::bench::env_or("CESTA_BENCH_SECONDS", 4.0);
     let rounds: usize = cesta::app::bench::env_or("CESTA_BENCH_ROUNDS", 3usize).max(1);
+    let threads: usize = cesta::app::bench::env_or("CESTA_BENCH_THREADS", 2usize).max(1);
     let (scenes, scene_mb): (Vec<_>, Vec<_>) = SCENES
         .iter()
         .map(|(name, _)| {
@@ -125,9 +127,9 @@ fn main() {
             cesta::app::bench::reset_peak_memory();
             let start_mb = cesta::app::bench::heap_mb().unwrap_or(f64::NAN);
             let a = job.algorithm.as_ref();
-            let _ = render_with_threads(scene, a, &job.settings, Stop::Iterations(1), 2, false, None);
+            let _ = render_with_threads(scene, a, &job.settings, Stop::Iterations(1), threads, false, None);
             let time = Stop::Time(Duration::from_secs_f64(seconds));
-            let (_, stats) = render_with_threads(scene, a, &job.settings, time, 2, false, None);
+            let (_, stats) = render_with_threads(scene, a, &job.settings, time, threads, false, None);
             job.rates.push(stats.iterations as f64 / stats.seconds);
             if round == 0 {
                 job.peak_mb = cesta::app::bench::peak_memory_mb().unwrap_or(f64::NAN) - start_mb + job.own_mb;
