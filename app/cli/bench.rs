@@ -78,10 +78,6 @@ fn reference_entry(scene: &Scene, algo: Option<&str>) -> Result<&'static crate::
 
 pub(super) fn run_reference(args: ReferenceArgs) -> i32 {
     use crate::app::bench::{reference, ReferenceSource};
-    if !(args.time > 0.0 && args.time.is_finite()) {
-        eprintln!("error: --time must be a positive number of seconds");
-        return EXIT_BAD_INPUT;
-    }
     let scene = match load_scene(&args.scene, args.resolution.as_deref()) {
         Ok(s) => s,
         Err(code) => return code,
@@ -123,10 +119,6 @@ pub(super) fn run_bench(args: BenchArgs) -> i32 {
     use crate::app::bench::{efficiency_figure, log_log_slope, reference, relative_efficiency, run_against_clock};
     use crate::app::plot::{log_log_chart, Series};
     use std::fmt::Write as _;
-    if !(args.time > 0.0 && args.time.is_finite() && args.reference_time > 0.0 && args.reference_time.is_finite()) {
-        eprintln!("error: --time and --reference-time must be positive numbers of seconds");
-        return EXIT_BAD_INPUT;
-    }
     let entries = match parse_algos(&args.algos) {
         Ok(e) => e,
         Err(code) => return code,

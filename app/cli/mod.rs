@@ -413,7 +413,7 @@ pub fn run(cli: Cli) -> i32 {
             if entries.is_empty() {
                 entries = chapters::ALGORITHMS.iter().collect();
             }
-            let outcomes = crate::app::stress::all(&entries, spp.max(1));
+            let outcomes = crate::app::stress::all(&entries, spp);
             print!("{}", crate::app::stress::table(&outcomes));
             i32::from(outcomes.iter().any(|o| !o.passed))
         }

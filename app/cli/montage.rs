@@ -71,12 +71,8 @@ pub(super) fn run(args: MontageArgs) -> i32 {
         return EXIT_BAD_INPUT;
     }
     let stop = match (args.spp, args.time) {
-        (Some(n), _) => Stop::Iterations(n.max(1)),
-        (None, Some(t)) if t > 0.0 && t.is_finite() => Stop::Time(Duration::from_secs_f64(t)),
-        (None, Some(_)) => {
-            eprintln!("error: --time must be a positive number of seconds");
-            return EXIT_BAD_INPUT;
-        }
+        (Some(n), _) => Stop::Iterations(n),
+        (None, Some(t)) => Stop::Time(Duration::from_secs_f64(t)),
         (None, None) => Stop::Iterations(16),
     };
     if args.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() != Some("png") {
@@ -139,7 +135,7 @@ pub(super) fn run(args: MontageArgs) -> i32 {
     // The figure's size, before anything renders.
     {
         let (w, h) = crop.map_or((u64::from(scene.camera.width), u64::from(scene.camera.height)), |(_, _, w, h)| {
-            let k = u64::from(256u32.div_ceil(w).min(4096 / w.max(h).min(4096)).max(1));
+            let k = u64::from(enlargement(w, h));
             (u64::from(w) * k, u64::from(h) * k)
         });
         let n = entries.len() as u64;
@@ -183,9 +179,7 @@ pub(super) fn run(args: MontageArgs) -> i32 {
         tiles.push((image, caption));
     }
     if let Some((x, y, w, h)) = crop {
-        // Small crops enlarged (nearest pixel), so that a reader sees the pixels (to at most
-        // 4096 pixels a side).
-        let k = 256u32.div_ceil(w).min(4096 / w.max(h).min(4096)).max(1);
+        let k = enlargement(w, h);
         for (img, caption) in &mut tiles {
             *img = Image { width: w * k, height: h * k, pixels: (0..w * k * h * k).map(|i| img.pixels[((i / (w * k) / k) * w + (i % (w * k)) / k) as usize]).collect() };
             caption.push(format!("crop {x},{y} {w}x{h}"));
@@ -202,6 +196,12 @@ pub(super) fn run(args: MontageArgs) -> i32 {
             1
         }
     }
+}
+
+/// How many times a `w` × `h` crop is enlarged (nearest pixel), so that a reader sees its pixels:
+/// to at least 256 pixels wide, but to at most 4096 pixels a side.
+fn enlargement(w: u32, h: u32) -> u32 {
+    256u32.div_ceil(w).min(4096 / w.max(h).min(4096)).max(1)
 }
 
 /// `X,Y,W,H` within a `width` × `height` image.

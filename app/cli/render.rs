@@ -69,12 +69,6 @@ pub(super) fn run(args: RenderArgs) -> i32 {
         eprintln!("error: {m}");
         return EXIT_BAD_INPUT;
     }
-    if let Some(t) = args.time {
-        if !(t > 0.0 && t.is_finite()) {
-            eprintln!("error: --time must be a positive number of seconds");
-            return EXIT_BAD_INPUT;
-        }
-    }
     let outs = if args.out.is_empty() {
         let stem = args.scene.file_stem().map_or_else(|| "render".into(), |s| s.to_string_lossy().into_owned());
         vec![PathBuf::from(format!("{stem}-{}.png", entry.name))]
@@ -96,7 +90,7 @@ pub(super) fn run(args: RenderArgs) -> i32 {
         }
     }
     let stop = match (args.spp, args.time) {
-        (Some(n), _) => Stop::Iterations(n.max(1)),
+        (Some(n), _) => Stop::Iterations(n),
         (None, Some(t)) => Stop::Time(Duration::from_secs_f64(t)),
         (None, None) => Stop::Iterations(16),
     };

@@ -122,7 +122,7 @@ pub(super) fn run(args: TechniquesArgs) -> i32 {
                     Ok(a) => a,
                     Err(code) => return code,
                 };
-                let (film, _) = render_with_threads(&scene, algo.as_ref(), &base, Stop::Iterations(args.spp.max(1)), args.threads, false, None);
+                let (film, _) = render_with_threads(&scene, algo.as_ref(), &base, Stop::Iterations(args.spp), args.threads, false, None);
                 let image = film.image();
                 let file = dir.join(format!("k{k}-s{s}-t{t}-{}.{format}", if weighted { "mis" } else { "unweighted" }));
                 if let Err(e) = image.save(&file) {
