@@ -8,7 +8,8 @@
 //! Then chapter 5's k-NN side by side with the `kiddo` crate's `ImmutableKdTree` (the best-kept
 //! Rust kd-tree; a dev-dependency, for this comparison only) on the queries of a real render: 2·10⁵
 //! photons of the box, k = 50 within `pm`'s largest radius (0.1 of the scene's radius), at the
-//! points the camera rays of a 256² render hit, one thread, alternated rounds, the best of each.
+//! points the camera rays of a 256² render hit (in pixel order, and shuffled like final gathering's
+//! scattered queries), one thread, alternated rounds, the best of each.
 
 use cesta::chapters::kdtree::KdTree;
 use cesta::hashgrid::HashGrid;
@@ -98,32 +99,41 @@ fn against_kiddo(scene: &cesta::scene::Scene) {
         .collect();
     let r = 0.1 * scene.bound_radius;
     let k = 50;
-    let (mut ours, mut kiddo_best) = (f64::INFINITY, f64::INFINITY);
-    let (mut found_ours, mut found_theirs) = (0usize, 0usize);
-    let mut out = Vec::new();
-    for _ in 0..5 {
-        let t = Instant::now();
-        found_ours = 0;
-        for q in &queries {
-            tree.nearest(*q, k, r * r, &mut out);
-            found_ours += out.len();
-        }
-        ours = ours.min(t.elapsed().as_secs_f64());
-        let t = Instant::now();
-        found_theirs = 0;
-        for q in &queries {
-            found_theirs += theirs.nearest_n_within::<SquaredEuclidean>(&q.to_array(), r * r, NonZero::new(k).unwrap(), false).len();
-        }
-        kiddo_best = kiddo_best.min(t.elapsed().as_secs_f64());
+    // The same points in pixel order (each query near the one before, as a camera pass asks) and
+    // shuffled (scattered, as final gathering's rays ask).
+    let mut shuffled = queries.clone();
+    let mut rng = Rng::new(3, 4);
+    for i in (1..shuffled.len()).rev() {
+        shuffled.swap(i, (rng.uniform() * (i + 1) as f32) as usize % (i + 1));
     }
-    // The same photons are found (a different one only where two lie at exactly the same distance).
-    assert!((found_ours as f64 - found_theirs as f64).abs() <= 1e-4 * found_ours as f64, "{found_ours} against {found_theirs} photons found");
-    let q = queries.len() as f64;
-    println!(
-        "k-NN on a render's {} query points, {n} photons, k = {k}: chapter 5 {:.0} queries/s, kiddo {:.0} queries/s: kiddo/chapter 5 = {:.2}",
-        queries.len(),
-        q / ours,
-        q / kiddo_best,
-        ours / kiddo_best
-    );
+    for (order, queries) in [("in pixel order", &queries), ("shuffled", &shuffled)] {
+        let (mut ours, mut kiddo_best) = (f64::INFINITY, f64::INFINITY);
+        let (mut found_ours, mut found_theirs) = (0usize, 0usize);
+        let mut out = Vec::new();
+        for _ in 0..5 {
+            let t = Instant::now();
+            found_ours = 0;
+            for q in queries {
+                tree.nearest(*q, k, r * r, &mut out);
+                found_ours += out.len();
+            }
+            ours = ours.min(t.elapsed().as_secs_f64());
+            let t = Instant::now();
+            found_theirs = 0;
+            for q in queries {
+                found_theirs += theirs.nearest_n_within::<SquaredEuclidean>(&q.to_array(), r * r, NonZero::new(k).unwrap(), false).len();
+            }
+            kiddo_best = kiddo_best.min(t.elapsed().as_secs_f64());
+        }
+        // The same photons are found (a different one only where two lie at exactly the same distance).
+        assert!((found_ours as f64 - found_theirs as f64).abs() <= 1e-4 * found_ours as f64, "{found_ours} against {found_theirs} photons found");
+        let q = queries.len() as f64;
+        println!(
+            "k-NN on a render's {} query points {order}, {n} photons, k = {k}: chapter 5 {:.0} queries/s, kiddo {:.0} queries/s: kiddo/chapter 5 = {:.2}",
+            queries.len(),
+            q / ours,
+            q / kiddo_best,
+            ours / kiddo_best
+        );
+    }
 }

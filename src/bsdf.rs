@@ -150,6 +150,16 @@ impl<'a> Bsdf<'a> {
         Some(Bsdf { model: &material.model, frame, ng: ng_f, wo, wo_local, entering: front })
     }
 
+    /// f_r of a Lambertian surface, ρ/π: what [`Bsdf::eval`] gives divided by its cosine, for any
+    /// `wi` in front of both normals. `None` for every other material.
+    #[must_use]
+    pub fn lambertian(&self) -> Option<Vec3> {
+        match *self.model {
+            Model::Diffuse { albedo } => Some(albedo * FRAC_1_PI),
+            _ => None,
+        }
+    }
+
     /// True if every component is a delta distribution (mirror, glass): no connection can be made here.
     #[must_use]
     pub fn is_delta(&self) -> bool {

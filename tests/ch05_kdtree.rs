@@ -103,6 +103,16 @@ fn nearest_and_within_match_brute_force() {
                     }
                 }
             }
+            // The nearest accepted photon: a third of them, chosen by position.
+            let accept = |p: Vec3| (p.x * 1000.0) as i32 % 3 == 0;
+            for max_r2 in [f32::INFINITY, 0.04, 1e-6] {
+                let expected = pts.iter().filter(|p| accept(**p)).map(|p| (*p - x).length_squared()).filter(|d| *d < max_r2).min_by(f32::total_cmp);
+                let got = tree.nearest_where(x, max_r2, |p| accept(p.position()));
+                assert_eq!(got.map(|(d, _)| d), expected, "{name}: nearest accepted, max r² = {max_r2}, x = {x}");
+                if let Some((d, p)) = got {
+                    assert!(accept(p.position()) && d == (p.position() - x).length_squared(), "{name}: the photon returned is accepted and at its distance");
+                }
+            }
             for r in [0.01f32, 0.1, 0.3, 2.0] {
                 let mut got = Vec::new();
                 tree.within(x, r * r, |p, d| {
@@ -200,5 +210,6 @@ fn empty_tree_and_grid_answer_nothing() {
     assert_eq!(tree.nearest(Vec3::ZERO, 5, 1.0, &mut out), 1.0);
     assert!(out.is_empty());
     tree.within(Vec3::ZERO, 1.0, |_, _| panic!("nothing to find"));
+    assert!(tree.nearest_where(Vec3::ZERO, 1.0, |_| true).is_none());
     HashGrid::<Photon>::build(&[], 0.1).within(Vec3::ZERO, |_, _| panic!("nothing to find"));
 }

@@ -21,6 +21,12 @@
 //!   and a subtree on the far side of a splitting plane is visited only if the plane is closer than
 //!   that (Jensen 2001, §6.3.2, `locate_photons`).
 //! - [`KdTree::within`]: every photon within a fixed radius (for progressive photon mapping and VCM).
+//! - [`KdTree::nearest_where`]: the nearest photon that passes a test (chapter 7's precomputed
+//!   radiance: the nearest record with a similar normal).
+//!
+//! Each search tries a node before its subtrees (Jensen's `locate_photons` tries it after them): the
+//! node lies on its splitting plane, so when it is a candidate it can shrink the radius before the
+//! far side is decided on. The same photons are found either way.
 //!
 //! For comparison, the engine's hash grid (`src/hashgrid.rs`, the structure SmallVCM merges with)
 //! sorts photons into cells of a fixed size: it answers a fixed-radius query by reading the few
@@ -112,6 +118,15 @@ impl KdTree {
     fn locate<'a>(&'a self, i: usize, x: Vec3, heap: &mut MaxHeap<'_, 'a>, r2: &mut f32) {
         let n = self.nodes.len();
         let p = &self.nodes[i - 1];
+        // The node itself first (Jensen tries it last): it lies on its splitting plane, so when it
+        // is a candidate it may shrink the radius before the far side is decided on.
+        let d2 = (p.position() - x).length_squared();
+        if d2 < *r2 {
+            heap.push(d2, p);
+            if heap.full() {
+                *r2 = heap.top();
+            }
+        }
         let axis = p.axis as usize;
         let left = 2 * i;
         if left <= n && axis < 3 {
@@ -126,11 +141,38 @@ impl KdTree {
                 self.locate(far, x, heap, r2);
             }
         }
+    }
+
+    /// The photon nearest to `x` within distance √`max_r2` among those `accept` takes, with its
+    /// squared distance: the search of [`KdTree::nearest`] with k = 1, where a photon is a candidate
+    /// only if accepted (chapter 7's precomputed radiance wants the nearest with a similar normal).
+    pub fn nearest_where(&self, x: Vec3, max_r2: f32, accept: impl Fn(&Photon) -> bool) -> Option<(f32, &Photon)> {
+        let mut best = None;
+        let mut r2 = max_r2;
+        if !self.is_empty() {
+            self.locate_one(1, x, &accept, &mut r2, &mut best);
+        }
+        best.map(|p| (r2, p))
+    }
+
+    fn locate_one<'a, F: Fn(&Photon) -> bool>(&'a self, i: usize, x: Vec3, accept: &F, r2: &mut f32, best: &mut Option<&'a Photon>) {
+        let n = self.nodes.len();
+        let p = &self.nodes[i - 1];
         let d2 = (p.position() - x).length_squared();
-        if d2 < *r2 {
-            heap.push(d2, p);
-            if heap.full() {
-                *r2 = heap.top();
+        if d2 < *r2 && accept(p) {
+            *r2 = d2;
+            *best = Some(p);
+        }
+        let axis = p.axis as usize;
+        let left = 2 * i;
+        if left <= n && axis < 3 {
+            let delta = x[axis] - p.position[axis];
+            let (near, far) = if delta < 0.0 { (left, left + 1) } else { (left + 1, left) };
+            if near <= n {
+                self.locate_one(near, x, accept, r2, best);
+            }
+            if far <= n && delta * delta < *r2 {
+                self.locate_one(far, x, accept, r2, best);
             }
         }
     }

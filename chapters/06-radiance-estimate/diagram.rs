@@ -37,6 +37,8 @@ pub fn knn(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
     let max_r = estimate.max_radius * scene.bound_radius;
     let mut found = Vec::new();
     let r2 = tree.nearest(hit.p, k, max_r * max_r, &mut found);
+    // Nearest first, so the drawing does not depend on the order the search found them in.
+    found.sort_by(|a, b| a.0.total_cmp(&b.0));
     let r = r2.sqrt();
     let normal = hit.facing_normal();
     let proj = surface_view(scene, o, &hit);

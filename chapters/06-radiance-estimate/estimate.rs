@@ -188,6 +188,11 @@ pub fn radiance_estimate<'m>(map: &'m SearchMap, hit: &Intersection, bsdf: &Bsdf
     // The side of the surface the estimate is for: that of ω_o.
     let n = hit.facing_normal();
     let ns = bsdf.shading_normal();
+    if let Some(f) = bsdf.lambertian() {
+        // The same f_r for every photon in front (the estimate drops those behind n): no BSDF
+        // evaluation per photon.
+        return estimate_with(map, hit.p, n, o, scratch, |wi| if wi.dot(ns) > 0.0 { f } else { Vec3::ZERO });
+    }
     estimate_with(map, hit.p, n, o, scratch, |wi| {
         // eval gives f · |cos θ_i|; the estimate wants f alone (the flux already counts the cosine).
         let cos = wi.dot(ns).abs();

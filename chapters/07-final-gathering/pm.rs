@@ -66,8 +66,10 @@ pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
 pub const MAX_GATHER_RAYS: u32 = 8192;
 
 /// `--gather-rays N`: final-gathering rays per camera vertex (the lecture: 500–5000 in production;
-/// 64 here, where every pixel is sampled again each iteration).
-pub const GATHER_RAYS: OptionSpec = OptionSpec { name: "gather-rays", value: Some("N"), default: Some("64"), help: "final-gathering rays per camera vertex" };
+/// 8 here, where every pixel is sampled again each iteration: at equal time 8 and 16 left the least
+/// error of 4 to 64, since more iterations also average the pixel's area, its light samples and its
+/// photon maps, and 8 makes an iteration half as long; the book's benchmark page has the figures).
+pub const GATHER_RAYS: OptionSpec = OptionSpec { name: "gather-rays", value: Some("N"), default: Some("8"), help: "final-gathering rays per camera vertex" };
 /// `--precompute`: precomputed radiance at photon positions for the gather rays (Christensen 1999).
 pub const PRECOMPUTE: OptionSpec = OptionSpec { name: "precompute", value: None, default: None, help: "precomputed radiance at photon positions for the gather rays (faster, diffuse only)" };
 
@@ -236,7 +238,7 @@ impl PhotonMapping {
     fn gather<'m>(&self, scene: &Scene, settings: &Settings, maps: &'m Maps, ray: Ray, segments: u32, rng: &mut Rng, scratch: &mut Vec<(f32, &'m Photon)>) -> Vec3 {
         let Some(end) = follow_specular(scene, ray, segments, settings.max_length, rng, None) else { return Vec3::ZERO };
         if let Some(pre) = &maps.precomputed {
-            if let Some(v) = lookup_precomputed(pre, &end.hit, scene.bound_radius * self.photons.max_radius, scratch) {
+            if let Some(v) = lookup_precomputed(pre, &end.hit, scene.bound_radius * self.photons.max_radius) {
                 return end.beta * v;
             }
         }
@@ -273,14 +275,9 @@ pub fn precomputed_radiance(albedo: Vec3, irradiance: Vec3) -> Vec3 {
 }
 
 /// The precomputed radiance nearest to `hit` with a similar normal (cos > 0.9), within `radius`.
-fn lookup_precomputed<'m>(pre: &'m KdTree, hit: &Intersection, radius: f32, scratch: &mut Vec<(f32, &'m Photon)>) -> Option<Vec3> {
+fn lookup_precomputed(pre: &KdTree, hit: &Intersection, radius: f32) -> Option<Vec3> {
     let n = hit.facing_normal();
-    pre.nearest(hit.p, 8, radius * radius, scratch);
-    scratch
-        .iter()
-        .filter(|(_, p)| p.from_direction().dot(n) > 0.9)
-        .min_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, p)| p.flux())
+    pre.nearest_where(hit.p, radius * radius, |p| p.from_direction().dot(n) > 0.9).map(|(_, p)| p.flux())
 }
 
 impl Algorithm for PhotonMapping {
