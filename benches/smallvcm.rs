@@ -16,12 +16,23 @@
 //! and `g++ -O3 -march=native -fopenmp src/smallvcm.cxx -o smallvcm`. The book's benchmark page
 //! has the figures and the date.
 //!
+//! Error at equal time: `SMALLVCM=path CESTA_EQUAL_TIME=10,60 cargo bench --bench smallvcm [-- algos]`
+//! runs each pair for the same wall time instead (SmallVCM's `-t` counts processor time, so it is
+//! given the seconds times its threads; both wall times are printed), alternated, and compares
+//! both images with a long reference of the scene: SmallVCM's MSE over cesta's (above 2: cesta has
+//! less than half the error). The references are cesta's (`cesta reference`, `vcm` or `bdpt`, for
+//! `lt` an `lt` render, since light tracing cannot see what reaches the eye through glass),
+//! `CESTA_REFERENCE_SECONDS` each (default 300), cached in `target/equal-time/`. SmallVCM's image
+//! is read from its Radiance HDR file (8-bit mantissas: an error of about 10⁻⁷ in MSE, far below
+//! the noise compared).
+//!
 //! What is compared: the same scenes (`scenes/cornell-*.toml` are SmallVCM's, see
 //! ../shared/reference-scenes.md), the same path lengths and samples per iteration (one camera
 //! path per pixel, one light path per pixel); `ppm` is run as `benches/reference.rs` runs it
 //! (512² photon paths per pass, SmallVCM's radius 0.003 of the scene's radius). Both write their
 //! image at the end (SmallVCM an HDR file, cesta a PFM).
 
+use cesta::film::{compare, Image};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -48,12 +59,27 @@ fn timed(mut cmd: Command) -> Duration {
     took
 }
 
+/// cesta's `render` of `file` with `algo` as the side-by-side runs it, writing `out`.
+fn cesta_render(cesta: &Path, scene: &Path, algo: &str, out: &Path) -> Command {
+    let mut c = Command::new(cesta);
+    c.arg("render").arg(scene).args(["--algo", algo, "--max-length", "10", "-q", "--out"]).arg(out);
+    if algo == "ppm" {
+        c.args(["--light-paths", "262144", "--max-radius", "0.003"]);
+    }
+    c
+}
+
 fn main() {
     let Some(smallvcm) = std::env::var_os("SMALLVCM").map(PathBuf::from) else {
         eprintln!("SMALLVCM is not set: give the path of a SmallVCM binary (see the header of benches/smallvcm.rs for how to build one)");
         return;
     };
     let filter: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with('-')).collect();
+    if let Ok(times) = std::env::var("CESTA_EQUAL_TIME") {
+        let times: Vec<f64> = times.split(',').map(|t| t.trim().parse().expect("CESTA_EQUAL_TIME: seconds, e.g. 10,60")).collect();
+        equal_time(&smallvcm, &times, &filter);
+        return;
+    }
     let rounds: usize = cesta::app::bench::env_or("CESTA_BENCH_ROUNDS", 2usize).max(1);
     let scale: f64 = cesta::app::bench::env_or("CESTA_BENCH_SCALE", 1.0);
     let cesta = Path::new(env!("CARGO_BIN_EXE_cesta"));
@@ -72,11 +98,8 @@ fn main() {
                 let mut s = Command::new(&smallvcm);
                 s.args(["-s", &id.to_string(), "-a", theirs, "-i", &n.to_string(), "-o"]).arg(out.join("smallvcm.hdr")).current_dir(&out);
                 best_s = best_s.min(timed(s));
-                let mut c = Command::new(cesta);
-                c.arg("render").arg(scenes.join(file)).args(["--algo", algo, "--spp", &n.to_string(), "--max-length", "10", "-q", "--out"]).arg(out.join("cesta.pfm"));
-                if *algo == "ppm" {
-                    c.args(["--light-paths", "262144", "--max-radius", "0.003"]);
-                }
+                let mut c = cesta_render(cesta, &scenes.join(file), algo, &out.join("cesta.pfm"));
+                c.args(["--spp", &n.to_string()]);
                 best_c = best_c.min(timed(c));
             }
             let ratio = best_s.as_secs_f64() / best_c.as_secs_f64();
@@ -97,4 +120,79 @@ fn main() {
         let below = table.iter().filter(|t| t.2 < 2.0).count();
         println!("\ngeometric mean {geo:.2}×; {below} of {} pairs below 2×", table.len());
     }
+}
+
+/// The equal-time comparison (see the header): for each time, scene and algorithm, SmallVCM's and
+/// cesta's MSE against the scene's reference, and their ratio.
+fn equal_time(smallvcm: &Path, times: &[f64], filter: &[String]) {
+    let cesta = Path::new(env!("CARGO_BIN_EXE_cesta"));
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scenes = root.join("scenes");
+    let refs = root.join("target/equal-time");
+    std::fs::create_dir_all(&refs).unwrap();
+    let reference_seconds: f64 = cesta::app::bench::env_or("CESTA_REFERENCE_SECONDS", 300.0);
+    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let out = std::env::temp_dir().join(format!("cesta-vs-smallvcm-{}", std::process::id()));
+    std::fs::create_dir_all(&out).unwrap();
+    let mse = |img: &Image, reference: &Image| compare(img, reference).unwrap().rmse.powi(2);
+    for &seconds in times {
+        let mut table: Vec<(usize, usize, f64)> = Vec::new();
+        for (si, (file, id, name)) in SCENES.iter().enumerate() {
+            for (ai, (algo, theirs, _)) in ALGOS.iter().enumerate() {
+                if !filter.is_empty() && !filter.iter().any(|f| f == algo) {
+                    continue;
+                }
+                // The reference: light tracing against light tracing, the rest against the full image.
+                let ref_algo = if *algo == "lt" { "lt" } else { "default" };
+                let ref_path = refs.join(format!("{}-{ref_algo}-{reference_seconds}s.pfm", file.trim_end_matches(".toml")));
+                if !ref_path.exists() {
+                    eprintln!("{name}: rendering the {ref_algo} reference, {reference_seconds} s …");
+                    let mut r = Command::new(cesta);
+                    r.arg("reference").arg(scenes.join(file)).args(["--time", &reference_seconds.to_string(), "-q", "--out"]).arg(&ref_path);
+                    if *algo == "lt" {
+                        r.args(["--algo", "lt"]);
+                    }
+                    timed(r);
+                }
+                let reference = Image::load(&ref_path).unwrap();
+                let mut s = Command::new(smallvcm);
+                let cpu = seconds * threads as f64;
+                s.args(["-s", &id.to_string(), "-a", theirs, "-t", &cpu.to_string(), "-o"]).arg(out.join("smallvcm.hdr")).current_dir(&out);
+                let wall_s = timed(s).as_secs_f64();
+                let mut c = cesta_render(cesta, &scenes.join(file), algo, &out.join("cesta.pfm"));
+                c.args(["--time", &seconds.to_string()]);
+                let wall_c = timed(c).as_secs_f64();
+                let theirs_img = read_hdr(&out.join("smallvcm.hdr"));
+                let ours_img = Image::load(&out.join("cesta.pfm")).unwrap();
+                let (ms, mc) = (mse(&theirs_img, &reference), mse(&ours_img, &reference));
+                let ratio = ms / mc;
+                eprintln!(
+                    "{seconds} s, {name:26} {algo:5}: SmallVCM {wall_s:6.2} s MSE {ms:.3e} (mean {:.4}), cesta {wall_c:6.2} s MSE {mc:.3e} (mean {:.4}), reference mean {:.4}: ratio {ratio:.2}",
+                    theirs_img.mean().element_sum() / 3.0,
+                    ours_img.mean().element_sum() / 3.0,
+                    reference.mean().element_sum() / 3.0
+                );
+                table.push((si, ai, ratio));
+            }
+        }
+        println!("\nSmallVCM's MSE over cesta's at {seconds} s each:\n\n| variant | {} |", ALGOS.iter().map(|a| a.0).collect::<Vec<_>>().join(" | "));
+        println!("|---|{}", "---|".repeat(ALGOS.len()));
+        for (si, (_, _, name)) in SCENES.iter().enumerate() {
+            let cells: Vec<String> = (0..ALGOS.len()).map(|ai| table.iter().find(|t| t.0 == si && t.1 == ai).map_or("–".to_string(), |t| format!("{:.2}", t.2))).collect();
+            println!("| {name} | {} |", cells.join(" | "));
+        }
+        if !table.is_empty() {
+            let geo = (table.iter().map(|t| t.2.ln()).sum::<f64>() / table.len() as f64).exp();
+            let below = table.iter().filter(|t| t.2 < 2.0).count();
+            println!("\ngeometric mean {geo:.2}; {below} of {} pairs below 2", table.len());
+        }
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// SmallVCM's Radiance HDR image (the `image` crate's decoder) as cesta's linear image.
+fn read_hdr(path: &Path) -> Image {
+    let img = image::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).to_rgb32f();
+    let (width, height) = img.dimensions();
+    Image { width, height, pixels: img.pixels().map(|p| glam::Vec3::new(p[0], p[1], p[2])).collect() }
 }
