@@ -427,14 +427,18 @@ fn sigterm_keeps_the_work_and_leaves_no_temporary_file() {
     let dir = fixture("sigterm").join("sigterm");
     std::fs::create_dir_all(&dir).unwrap();
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell-box.toml");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_cesta"))
-        .arg("render")
-        .arg(&scene)
-        .args(["--spp", "1000000", "--resolution", "32x32", "-q", "--out", "kept.exr"])
-        .current_dir(&dir)
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut command = Command::new(env!("CARGO_BIN_EXE_cesta"));
+    command.arg("render").arg(&scene).args(["--spp", "1000000", "--resolution", "32x32", "-q", "--out", "kept.exr"]).current_dir(&dir).stderr(Stdio::piped());
+    // SIGTERM at its default action whatever this test was given (cesta leaves an ignored signal
+    // ignored, as nohup expects).
+    // SAFETY: between fork and exec the closure only calls signal(2), which is async-signal-safe.
+    unsafe {
+        command.pre_exec(|| {
+            libc::signal(libc::SIGTERM, libc::SIG_DFL);
+            Ok(())
+        });
+    }
+    let mut child = command.spawn().unwrap();
     std::thread::sleep(Duration::from_millis(1500));
     // SAFETY: kill sends a signal to the child this test started.
     assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) }, 0);
