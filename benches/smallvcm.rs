@@ -20,8 +20,9 @@
 //! runs each pair for the same wall time instead (SmallVCM's `-t` counts processor time, so it is
 //! given the seconds times its threads; both wall times are printed), alternated, and compares
 //! both images with a long reference of the scene: SmallVCM's MSE over cesta's (above 2: cesta has
-//! less than half the error). The references are cesta's (`cesta reference`, `vcm` or `bdpt`, for
-//! `lt` an `lt` render, since light tracing cannot see what reaches the eye through glass),
+//! less than half the error). The references are cesta's: for `pt`, `lt` and `bdpt` a long render
+//! of the same algorithm (each misses some paths, light tracing those that reach the eye through
+//! glass, and both programs miss them alike), for the photon mappers `cesta reference`'s default,
 //! `CESTA_REFERENCE_SECONDS` each (default 300), cached in `target/equal-time/`. SmallVCM's image
 //! is read from its Radiance HDR file (8-bit mantissas: an error of about 10⁻⁷ in MSE, far below
 //! the noise compared).
@@ -142,15 +143,17 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &[String]) {
                 if !filter.is_empty() && !filter.iter().any(|f| f == algo) {
                     continue;
                 }
-                // The reference: light tracing against light tracing, the rest against the full image.
-                let ref_algo = if *algo == "lt" { "lt" } else { "default" };
+                // The reference: the unbiased algorithms that cannot sample every path (pt, lt, bdpt
+                // miss some caustics) against a long render of their own, so that what both
+                // programs miss alike does not count; the photon mappers against the full image.
+                let ref_algo = if matches!(*algo, "pt" | "lt" | "bdpt") { algo } else { "default" };
                 let ref_path = refs.join(format!("{}-{ref_algo}-{reference_seconds}s.pfm", file.trim_end_matches(".toml")));
                 if !ref_path.exists() {
                     eprintln!("{name}: rendering the {ref_algo} reference, {reference_seconds} s …");
                     let mut r = Command::new(cesta);
                     r.arg("reference").arg(scenes.join(file)).args(["--time", &reference_seconds.to_string(), "-q", "--out"]).arg(&ref_path);
-                    if *algo == "lt" {
-                        r.args(["--algo", "lt"]);
+                    if ref_algo != "default" {
+                        r.args(["--algo", ref_algo]);
                     }
                     timed(r);
                 }
