@@ -87,7 +87,7 @@ fn main() {
     let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
     let out = std::env::temp_dir().join(format!("cesta-vs-smallvcm-{}", std::process::id()));
     std::fs::create_dir_all(&out).unwrap();
-    let mut table: Vec<(usize, usize, f64, f64)> = Vec::new();
+    let mut table: Vec<(usize, usize, f64)> = Vec::new();
     for (si, (file, id, _)) in SCENES.iter().enumerate() {
         for (ai, (algo, theirs, iterations)) in ALGOS.iter().enumerate() {
             if !filter.is_empty() && !filter.iter().any(|f| f == algo) {
@@ -105,12 +105,19 @@ fn main() {
             }
             let ratio = best_s.as_secs_f64() / best_c.as_secs_f64();
             eprintln!("{:28} {:5} {n:3} iterations: SmallVCM {:6.2} s, cesta {:6.2} s, ratio {ratio:.2}", SCENES[si].2, algo, best_s.as_secs_f64(), best_c.as_secs_f64());
-            table.push((si, ai, ratio, best_c.as_secs_f64()));
+            table.push((si, ai, ratio));
         }
     }
     let _ = std::fs::remove_dir_all(&out);
     // The table: one row per scene, one column per algorithm, SmallVCM's time over cesta's.
-    println!("\n| variant | {} |", ALGOS.iter().map(|a| a.0).collect::<Vec<_>>().join(" | "));
+    println!();
+    print_table(&table, "×");
+}
+
+/// The markdown table of (scene, algorithm, ratio), one row per scene and one column per algorithm,
+/// then the geometric mean and how many ratios are below 2 (`unit` after each figure).
+fn print_table(table: &[(usize, usize, f64)], unit: &str) {
+    println!("| variant | {} |", ALGOS.iter().map(|a| a.0).collect::<Vec<_>>().join(" | "));
     println!("|---|{}", "---|".repeat(ALGOS.len()));
     for (si, (_, _, name)) in SCENES.iter().enumerate() {
         let cells: Vec<String> = (0..ALGOS.len()).map(|ai| table.iter().find(|t| t.0 == si && t.1 == ai).map_or("–".to_string(), |t| format!("{:.2}", t.2))).collect();
@@ -119,7 +126,7 @@ fn main() {
     if !table.is_empty() {
         let geo = (table.iter().map(|t| t.2.ln()).sum::<f64>() / table.len() as f64).exp();
         let below = table.iter().filter(|t| t.2 < 2.0).count();
-        println!("\ngeometric mean {geo:.2}×; {below} of {} pairs below 2×", table.len());
+        println!("\ngeometric mean {geo:.2}{unit}; {below} of {} pairs below 2{unit}", table.len());
     }
 }
 
@@ -178,17 +185,8 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &[String]) {
                 table.push((si, ai, ratio));
             }
         }
-        println!("\nSmallVCM's MSE over cesta's at {seconds} s each:\n\n| variant | {} |", ALGOS.iter().map(|a| a.0).collect::<Vec<_>>().join(" | "));
-        println!("|---|{}", "---|".repeat(ALGOS.len()));
-        for (si, (_, _, name)) in SCENES.iter().enumerate() {
-            let cells: Vec<String> = (0..ALGOS.len()).map(|ai| table.iter().find(|t| t.0 == si && t.1 == ai).map_or("–".to_string(), |t| format!("{:.2}", t.2))).collect();
-            println!("| {name} | {} |", cells.join(" | "));
-        }
-        if !table.is_empty() {
-            let geo = (table.iter().map(|t| t.2.ln()).sum::<f64>() / table.len() as f64).exp();
-            let below = table.iter().filter(|t| t.2 < 2.0).count();
-            println!("\ngeometric mean {geo:.2}; {below} of {} pairs below 2", table.len());
-        }
+        println!("\nSmallVCM's MSE over cesta's at {seconds} s each:\n");
+        print_table(&table, "");
     }
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -1,20 +1,10 @@
 //! The command line as a user meets it: an interrupted render keeps its work; image files and
 //! `compare`.
 
-use std::os::unix::process::CommandExt;
+mod common;
+
 use std::process::Command;
 use std::time::Duration;
-
-/// Makes `command`'s process start with `signal` at its default action.
-fn default_signal(command: &mut Command, signal: libc::c_int) {
-    // SAFETY: between fork and exec the closure only calls signal(2), which is async-signal-safe.
-    unsafe {
-        command.pre_exec(move || {
-            libc::signal(signal, libc::SIG_DFL);
-            Ok(())
-        });
-    }
-}
 
 /// Ctrl-C (SIGINT) during a long render: the iterations done are written, and the exit code says the
 /// render was interrupted.
@@ -25,22 +15,12 @@ fn interrupted_render_keeps_its_work() {
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/cornell-box.toml");
     let mut command = Command::new(env!("CARGO_BIN_EXE_cesta"));
     command.args(["render", scene, "--spp", "1000000", "--resolution", "32x32", "-q", "--out"]).arg(&out).stderr(std::process::Stdio::piped());
-    // The render starts with SIGINT at its default action whatever this test was given: a shell
-    // without job control starts a background job with SIGINT ignored, and cesta leaves an ignored
-    // signal ignored (as nohup expects), so the render would never stop.
-    default_signal(&mut command, libc::SIGINT);
+    common::default_signal(&mut command, libc::SIGINT);
     let mut child = command.spawn().unwrap();
     std::thread::sleep(Duration::from_millis(1500));
     let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
     assert!(status.success());
-    let start = std::time::Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > Duration::from_secs(60) {
-            let _ = child.kill();
-            panic!("the render did not stop on SIGINT within 60 s");
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    assert!(common::wait_at_most(&mut child, Duration::from_secs(60)), "the render did not stop on SIGINT within 60 s");
     let result = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&result.stderr);
     assert_eq!(result.status.code(), Some(130), "{stderr}");

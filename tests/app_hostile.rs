@@ -9,6 +9,8 @@
 //! Unix only (FIFOs, `/dev/zero`, `setrlimit`).
 #![cfg(unix)]
 
+mod common;
+
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -331,17 +333,8 @@ fn run_limited(dir: &Path, args: &[String]) -> (Option<i32>, String, Duration) {
     }
     let start = Instant::now();
     let mut child = cmd.spawn().unwrap();
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        if start.elapsed() > TIME_LIMIT {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("`cesta {}` did not end within {TIME_LIMIT:?}", args.join(" "));
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    };
+    assert!(common::wait_at_most(&mut child, TIME_LIMIT), "`cesta {}` did not end within {TIME_LIMIT:?}", args.join(" "));
+    let status = child.wait().unwrap();
     (status.code(), std::fs::read_to_string(&err_file).unwrap_or_default(), start.elapsed())
 }
 
@@ -429,24 +422,12 @@ fn sigterm_keeps_the_work_and_leaves_no_temporary_file() {
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell-box.toml");
     let mut command = Command::new(env!("CARGO_BIN_EXE_cesta"));
     command.arg("render").arg(&scene).args(["--spp", "1000000", "--resolution", "32x32", "-q", "--out", "kept.exr"]).current_dir(&dir).stderr(Stdio::piped());
-    // SIGTERM at its default action whatever this test was given (cesta leaves an ignored signal
-    // ignored, as nohup expects).
-    // SAFETY: between fork and exec the closure only calls signal(2), which is async-signal-safe.
-    unsafe {
-        command.pre_exec(|| {
-            libc::signal(libc::SIGTERM, libc::SIG_DFL);
-            Ok(())
-        });
-    }
+    common::default_signal(&mut command, libc::SIGTERM);
     let mut child = command.spawn().unwrap();
     std::thread::sleep(Duration::from_millis(1500));
     // SAFETY: kill sends a signal to the child this test started.
     assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) }, 0);
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        assert!(start.elapsed() < TIME_LIMIT, "the render did not stop on SIGTERM");
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    assert!(common::wait_at_most(&mut child, TIME_LIMIT), "the render did not stop on SIGTERM");
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "{err}");

@@ -111,36 +111,13 @@ impl KdTree {
         }
         let mut heap = MaxHeap { items: out, k };
         let mut r2 = max_r2;
-        self.locate(1, x, &mut heap, &mut r2);
-        r2
-    }
-
-    fn locate<'a>(&'a self, i: usize, x: Vec3, heap: &mut MaxHeap<'_, 'a>, r2: &mut f32) {
-        let n = self.nodes.len();
-        let p = &self.nodes[i - 1];
-        // The node itself first (Jensen tries it last): it lies on its splitting plane, so when it
-        // is a candidate it may shrink the radius before the far side is decided on.
-        let d2 = (p.position() - x).length_squared();
-        if d2 < *r2 {
+        self.locate(1, x, &mut r2, &mut |p, d2, r2| {
             heap.push(d2, p);
             if heap.full() {
                 *r2 = heap.top();
             }
-        }
-        let axis = p.axis as usize;
-        let left = 2 * i;
-        if left <= n && axis < 3 {
-            // The side of the splitting plane x lies on first, then the other side if the plane is
-            // nearer than the current search radius.
-            let delta = x[axis] - p.position[axis];
-            let (near, far) = if delta < 0.0 { (left, left + 1) } else { (left + 1, left) };
-            if near <= n {
-                self.locate(near, x, heap, r2);
-            }
-            if far <= n && delta * delta < *r2 {
-                self.locate(far, x, heap, r2);
-            }
-        }
+        });
+        r2
     }
 
     /// The photon nearest to `x` within distance √`max_r2` among those `accept` takes, with its
@@ -150,29 +127,39 @@ impl KdTree {
         let mut best = None;
         let mut r2 = max_r2;
         if !self.is_empty() {
-            self.locate_one(1, x, &accept, &mut r2, &mut best);
+            self.locate(1, x, &mut r2, &mut |p, d2, r2| {
+                if accept(p) {
+                    *r2 = d2;
+                    best = Some(p);
+                }
+            });
         }
         best.map(|p| (r2, p))
     }
 
-    fn locate_one<'a, F: Fn(&Photon) -> bool>(&'a self, i: usize, x: Vec3, accept: &F, r2: &mut f32, best: &mut Option<&'a Photon>) {
+    /// The search of both (Jensen 2001, §6.3.2, `locate_photons`) from node `i`: every photon nearer
+    /// to x than √`r2` is handed to `visit(photon, d², r2)`, which may shrink the radius.
+    fn locate<'a, F: FnMut(&'a Photon, f32, &mut f32)>(&'a self, i: usize, x: Vec3, r2: &mut f32, visit: &mut F) {
         let n = self.nodes.len();
         let p = &self.nodes[i - 1];
+        // The node itself first (Jensen tries it last): it lies on its splitting plane, so when it
+        // is a candidate it may shrink the radius before the far side is decided on.
         let d2 = (p.position() - x).length_squared();
-        if d2 < *r2 && accept(p) {
-            *r2 = d2;
-            *best = Some(p);
+        if d2 < *r2 {
+            visit(p, d2, r2);
         }
         let axis = p.axis as usize;
         let left = 2 * i;
         if left <= n && axis < 3 {
+            // The side of the splitting plane x lies on first, then the other side if the plane is
+            // nearer than the current search radius.
             let delta = x[axis] - p.position[axis];
             let (near, far) = if delta < 0.0 { (left, left + 1) } else { (left + 1, left) };
             if near <= n {
-                self.locate_one(near, x, accept, r2, best);
+                self.locate(near, x, r2, visit);
             }
             if far <= n && delta * delta < *r2 {
-                self.locate_one(far, x, accept, r2, best);
+                self.locate(far, x, r2, visit);
             }
         }
     }

@@ -170,3 +170,33 @@ pub fn pool_floor_mean(img: &Image) -> f64 {
     }
     s / (16.0 * 24.0)
 }
+
+/// Makes `command`'s process start with `signal` at its default action, whatever this test was
+/// given: a shell without job control starts a background job with SIGINT ignored, and cesta leaves
+/// an ignored signal ignored (as nohup expects), so a render the test interrupts would never stop.
+#[cfg(unix)]
+pub fn default_signal(command: &mut std::process::Command, signal: libc::c_int) {
+    use std::os::unix::process::CommandExt;
+    // SAFETY: between fork and exec the closure only calls signal(2), which is async-signal-safe.
+    unsafe {
+        command.pre_exec(move || {
+            libc::signal(signal, libc::SIG_DFL);
+            Ok(())
+        });
+    }
+}
+
+/// Waits for `child` to end, at most `limit`; kills it (and waits for it to go) and returns false
+/// if it has not.
+pub fn wait_at_most(child: &mut std::process::Child, limit: std::time::Duration) -> bool {
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            return false;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    true
+}
