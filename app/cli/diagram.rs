@@ -99,8 +99,8 @@ pub(super) fn run(args: &DiagramArgs) -> i32 {
     if let Some(r) = &args.merge_radius {
         options.set("merge-radius", r);
     }
-    if args.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() != Some("png") {
-        return bad(format!("--out {}: a diagram is written as .png", args.out.display()));
+    if let Err(e) = super::png_out(&args.out, "a diagram") {
+        return bad(e);
     }
     // Diagrams that record paths render frames at the scene's resolution: refuse what cannot fit
     // (counted for vcm, the largest).

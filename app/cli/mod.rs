@@ -22,7 +22,7 @@ pub use techniques::TechniquesArgs;
 
 use crate::chapters;
 use crate::film::{compare, Image};
-use crate::options::Options;
+use crate::options::{require, Options};
 use crate::render::AlgorithmEntry;
 use crate::scene::Scene;
 use clap::{ArgAction, ArgMatches, Parser, Subcommand};
@@ -155,6 +155,13 @@ fn threads(text: &str) -> Result<usize, String> {
         Ok(n) if n <= MAX_THREADS as u64 => Ok(n as usize),
         _ => Err(format!("give 0 (all {cores} cores) to {MAX_THREADS} threads")),
     }
+}
+
+/// `--out` of a command that writes a figure, which is a PNG: `what` says which (the error names
+/// the path and the format).
+fn png_out(out: &Path, what: &str) -> Result<(), String> {
+    let ext = out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    require(ext.as_deref() == Some("png"), || format!("--out {}: {what} is written as .png", out.display()))
 }
 
 fn parse_resolution(s: &str) -> Option<(u32, u32)> {

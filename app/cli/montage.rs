@@ -75,8 +75,8 @@ pub(super) fn run(args: MontageArgs) -> i32 {
         (None, Some(t)) => Stop::Time(Duration::from_secs_f64(t)),
         (None, None) => Stop::Iterations(16),
     };
-    if args.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() != Some("png") {
-        eprintln!("error: --out {}: the figure is a .png", args.out.display());
+    if let Err(e) = super::png_out(&args.out, "the figure") {
+        eprintln!("error: {e}");
         return EXIT_BAD_INPUT;
     }
     let scene = match load_scene(&args.scene, args.resolution.as_deref()) {

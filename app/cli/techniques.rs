@@ -67,8 +67,8 @@ pub(super) fn run(args: TechniquesArgs) -> i32 {
         eprintln!("error: --format {}: use exr or pfm", args.format);
         return EXIT_BAD_INPUT;
     }
-    if args.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() != Some("png") {
-        eprintln!("error: --out {}: the figure is a .png", args.out.display());
+    if let Err(e) = super::png_out(&args.out, "the figure") {
+        eprintln!("error: {e}");
         return EXIT_BAD_INPUT;
     }
     let dir = args.out.with_extension("");
