@@ -22,8 +22,11 @@
 //! both images with a long reference of the scene: SmallVCM's MSE over cesta's (above 2: cesta has
 //! less than half the error). The references are cesta's: for `pt`, `lt` and `bdpt` a long render
 //! of the same algorithm (each misses some paths, light tracing those that reach the eye through
-//! glass, and both programs miss them alike), for the photon mappers `cesta reference`'s default,
-//! `CESTA_REFERENCE_SECONDS` each (default 300), cached in `target/equal-time/`. SmallVCM's image
+//! glass, and both programs miss them alike), for the photon mappers a long `vcm` render,
+//! `CESTA_REFERENCE_SECONDS` each (default 300), cached in `target/equal-time/`. Each is two
+//! independent halves with seeds of their own; their difference estimates the reference's own
+//! variance, which is subtracted from both MSEs (else it adds the same to both and pulls every
+//! ratio toward 1). SmallVCM's image
 //! is read from its Radiance HDR file (8-bit mantissas: an error of about 10⁻⁷ in MSE, far below
 //! the noise compared).
 //!
@@ -33,7 +36,7 @@
 //! (512² photon paths per pass, SmallVCM's radius 0.003 of the scene's radius). Both write their
 //! image at the end (SmallVCM an HDR file, cesta a PFM).
 
-use cesta::film::{compare, Image};
+use cesta::film::Image;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -114,6 +117,9 @@ fn main() {
     print_table(&table, "×");
 }
 
+/// (scene, algorithm, ratio) for the table of [`print_table`].
+type Table = Vec<(usize, usize, f64)>;
+
 /// The markdown table of (scene, algorithm, ratio), one row per scene and one column per algorithm,
 /// then the geometric mean and how many ratios are below 2 (`unit` after each figure).
 fn print_table(table: &[(usize, usize, f64)], unit: &str) {
@@ -142,9 +148,8 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &[String]) {
     let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
     let out = std::env::temp_dir().join(format!("cesta-vs-smallvcm-{}", std::process::id()));
     std::fs::create_dir_all(&out).unwrap();
-    let mse = |img: &Image, reference: &Image| compare(img, reference).unwrap().rmse.powi(2);
     for &seconds in times {
-        let mut table: Vec<(usize, usize, f64)> = Vec::new();
+        let (mut table, mut per_second): (Table, Table) = (Vec::new(), Vec::new());
         for (si, (file, id, name)) in SCENES.iter().enumerate() {
             for (ai, (algo, theirs, _)) in ALGOS.iter().enumerate() {
                 if !filter.is_empty() && !filter.iter().any(|f| f == algo) {
@@ -152,19 +157,32 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &[String]) {
                 }
                 // The reference: the unbiased algorithms that cannot sample every path (pt, lt, bdpt
                 // miss some caustics) against a long render of their own, so that what both
-                // programs miss alike does not count; the photon mappers against the full image.
-                let ref_algo = if matches!(*algo, "pt" | "lt" | "bdpt") { algo } else { "default" };
-                let ref_path = refs.join(format!("{}-{ref_algo}-{reference_seconds}s.pfm", file.trim_end_matches(".toml")));
-                if !ref_path.exists() {
-                    eprintln!("{name}: rendering the {ref_algo} reference, {reference_seconds} s …");
-                    let mut r = Command::new(cesta);
-                    r.arg("reference").arg(scenes.join(file)).args(["--time", &reference_seconds.to_string(), "-q", "--out"]).arg(&ref_path);
-                    if ref_algo != "default" {
-                        r.args(["--algo", ref_algo]);
-                    }
-                    timed(r);
-                }
-                let reference = Image::load(&ref_path).unwrap();
+                // programs miss alike does not count; the photon mappers against vcm's full image.
+                // It is rendered as two halves with seeds of their own (neither is cesta's default
+                // seed, so no sample of the compared render is in it), and their difference says how
+                // noisy the reference is (see `reference_noise`).
+                let ref_algo = if matches!(*algo, "pt" | "lt" | "bdpt") { algo } else { "vcm" };
+                let halves: Vec<Image> = [0x0005_eeda_u64, 0x0005_eedb]
+                    .iter()
+                    .enumerate()
+                    .map(|(h, seed)| {
+                        let path = refs.join(format!("{}-{ref_algo}-{reference_seconds}s-half{h}.pfm", file.trim_end_matches(".toml")));
+                        if !path.exists() {
+                            eprintln!("{name}: rendering half {h} of the {ref_algo} reference, {} s …", reference_seconds / 2.0);
+                            let mut r = Command::new(cesta);
+                            r.arg("render").arg(scenes.join(file)).args(["--algo", ref_algo, "--max-length", "10", "--seed", &seed.to_string(), "--time", &(reference_seconds / 2.0).to_string(), "-q", "--out"]).arg(&path);
+                            timed(r);
+                        }
+                        Image::load(&path).unwrap()
+                    })
+                    .collect();
+                let reference = Image { width: halves[0].width, height: halves[0].height, pixels: halves[0].pixels.iter().zip(&halves[1].pixels).map(|(a, b)| (*a + *b) * 0.5).collect() };
+                // SmallVCM's light tracing never joins a light's own point to the camera (the (1, 1)
+                // technique, in `VertexCM`'s light pass): the pixels that see an area light directly
+                // are black in its `lt` image. They are left out of the `lt` comparison (both
+                // programs, and the reference), found as the pixels that (1, 1) alone reaches.
+                let skip = if *algo == "lt" { directly_seen_lights(cesta, &scenes.join(file), &refs) } else { vec![false; reference.pixels.len()] };
+                let noise = reference_noise(&halves[0], &halves[1], &skip);
                 let mut s = Command::new(smallvcm);
                 let cpu = seconds * threads as f64;
                 s.args(["-s", &id.to_string(), "-a", theirs, "-t", &cpu.to_string(), "-o"]).arg(out.join("smallvcm.hdr")).current_dir(&out);
@@ -174,21 +192,70 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &[String]) {
                 let wall_c = timed(c).as_secs_f64();
                 let theirs_img = read_hdr(&out.join("smallvcm.hdr"));
                 let ours_img = Image::load(&out.join("cesta.pfm")).unwrap();
-                let (ms, mc) = (mse(&theirs_img, &reference), mse(&ours_img, &reference));
+                // The MSE against a noisy reference is the image's plus the reference's own variance:
+                // take that out, or it adds the same to both and pulls the ratio toward 1.
+                let (ms, mc) = (mse(&theirs_img, &reference, &skip) - noise, mse(&ours_img, &reference, &skip) - noise);
                 let ratio = ms / mc;
                 eprintln!(
-                    "{seconds} s, {name:26} {algo:5}: SmallVCM {wall_s:6.2} s MSE {ms:.3e} (mean {:.4}), cesta {wall_c:6.2} s MSE {mc:.3e} (mean {:.4}), reference mean {:.4}: ratio {ratio:.2}",
-                    theirs_img.mean().element_sum() / 3.0,
-                    ours_img.mean().element_sum() / 3.0,
-                    reference.mean().element_sum() / 3.0
+                    "{seconds} s, {name:26} {algo:5}: SmallVCM {wall_s:6.2} s MSE {ms:.3e} (mean {:.4}), cesta {wall_c:6.2} s MSE {mc:.3e} (mean {:.4}), reference mean {:.4}, its own variance {noise:.3e} (taken out){}: ratio {ratio:.2}",
+                    mean(&theirs_img, &skip),
+                    mean(&ours_img, &skip),
+                    mean(&reference, &skip),
+                    match skip.iter().filter(|s| **s).count() {
+                        0 => String::new(),
+                        n => format!(", {n} pixels that see a light left out"),
+                    }
                 );
                 table.push((si, ai, ratio));
+                per_second.push((si, ai, ratio * wall_s / wall_c));
             }
         }
         println!("\nSmallVCM's MSE over cesta's at {seconds} s each:\n");
         print_table(&table, "");
+        // Neither program stops on the second: SmallVCM checks its clock between iterations, which
+        // last longer than cesta's. MSE × time (for an unbiased estimator, a constant: the inverse
+        // of its efficiency) takes out who ran longer.
+        println!("\nThe same, MSE × wall time (SmallVCM's over cesta's):\n");
+        print_table(&per_second, "");
     }
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// The variance per pixel and channel of the reference made of two independent halves `a` and `b`
+/// of equal time: a − b has twice a half's variance σ², their mean has σ²/2, so it is
+/// MSE(a, b)/4. Independent of the compared image, it adds to its MSE against the reference
+/// (E[(x − r)²] = E[(x − μ)²] + E[(r − μ)²] when both are unbiased for μ).
+fn reference_noise(a: &Image, b: &Image, skip: &[bool]) -> f64 {
+    mse(a, b, skip) / 4.0
+}
+
+/// The mean squared difference of `a` and `b` per pixel and channel, over the pixels not in `skip`.
+fn mse(a: &Image, b: &Image, skip: &[bool]) -> f64 {
+    assert!(a.width == b.width && a.height == b.height, "images of different sizes");
+    let (mut sum, mut n) = (0.0f64, 0usize);
+    for ((p, q), _) in a.pixels.iter().zip(&b.pixels).zip(skip).filter(|(_, s)| !**s) {
+        sum += (*p - *q).as_dvec3().length_squared();
+        n += 3;
+    }
+    sum / n.max(1) as f64
+}
+
+/// The mean of `img` over its pixels and channels, leaving out the pixels in `skip`.
+fn mean(img: &Image, skip: &[bool]) -> f64 {
+    let (sum, n) = img.pixels.iter().zip(skip).filter(|(_, s)| !**s).fold((0.0f64, 0usize), |(sum, n), (p, _)| (sum + p.as_dvec3().element_sum(), n + 3));
+    sum / n.max(1) as f64
+}
+
+/// The pixels of `scene` that see an area light directly: where BDPT's (1, 1) technique alone
+/// (a point on a light joined to the pinhole) leaves anything, over 4 iterations (cached in `dir`).
+fn directly_seen_lights(cesta: &Path, scene: &Path, dir: &Path) -> Vec<bool> {
+    let path = dir.join(format!("{}-lights-seen.pfm", scene.file_stem().unwrap().to_string_lossy()));
+    if !path.exists() {
+        let mut c = Command::new(cesta);
+        c.arg("render").arg(scene).args(["--algo", "bdpt", "--technique", "1,1", "--unweighted", "--spp", "4", "-q", "--out"]).arg(&path);
+        timed(c);
+    }
+    Image::load(&path).unwrap().pixels.iter().map(|p| p.max_element() > 0.0).collect()
 }
 
 /// SmallVCM's Radiance HDR image (the `image` crate's decoder) as cesta's linear image.
