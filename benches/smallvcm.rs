@@ -6,7 +6,8 @@
 //! ratio is what this machine's ±15 % drift cannot move much; absolute figures are not compared.
 //!
 //! Run: `SMALLVCM=/path/to/smallvcm cargo bench --bench smallvcm` (all 30 pairs), or with
-//! algorithm names to filter: `… --bench smallvcm -- pt vcm`. `CESTA_BENCH_ROUNDS=N` sets the runs
+//! algorithm names to filter: `… --bench smallvcm -- pt vcm`, and any other word keeps the scenes
+//! whose file name holds it (`-- bdpt glass`). `CESTA_BENCH_ROUNDS=N` sets the runs
 //! of each program per pair (default 2), `CESTA_BENCH_SCALE=F` multiplies the iterations.
 //!
 //! SmallVCM is not part of cesta: build it from its public source (github.com/SmallVCM/SmallVCM,
@@ -54,6 +55,23 @@ const SCENES: [(&str, u32, &str); 5] = [
 /// even (SmallVCM gives each thread whole iterations).
 const ALGOS: [(&str, &str, u32); 6] = [("pt", "pt", 8), ("lt", "lt", 12), ("ppm", "ppm", 8), ("bpm", "bpm", 4), ("bdpt", "bpt", 4), ("vcm", "vcm", 4)];
 
+/// The pairs the command line asks for: algorithm names, and words of scene file names.
+struct Filter {
+    algos: Vec<String>,
+    scenes: Vec<String>,
+}
+
+impl Filter {
+    fn from_args() -> Filter {
+        let (algos, scenes) = std::env::args().skip(1).filter(|a| !a.starts_with('-')).partition(|a| ALGOS.iter().any(|x| x.0 == a));
+        Filter { algos, scenes }
+    }
+
+    fn keeps(&self, scene_file: &str, algo: &str) -> bool {
+        (self.algos.is_empty() || self.algos.iter().any(|a| a == algo)) && (self.scenes.is_empty() || self.scenes.iter().any(|w| scene_file.contains(w.as_str())))
+    }
+}
+
 /// Runs `cmd`, returns its wall time; panics with its output if it fails.
 fn timed(mut cmd: Command) -> Duration {
     let start = Instant::now();
@@ -78,7 +96,7 @@ fn main() {
         eprintln!("SMALLVCM is not set: give the path of a SmallVCM binary (see the header of benches/smallvcm.rs for how to build one)");
         return;
     };
-    let filter: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with('-')).collect();
+    let filter = Filter::from_args();
     if let Ok(times) = std::env::var("CESTA_EQUAL_TIME") {
         let times: Vec<f64> = times.split(',').map(|t| t.trim().parse().expect("CESTA_EQUAL_TIME: seconds, e.g. 10,60")).collect();
         equal_time(&smallvcm, &times, &filter);
@@ -93,7 +111,7 @@ fn main() {
     let mut table: Vec<(usize, usize, f64)> = Vec::new();
     for (si, (file, id, _)) in SCENES.iter().enumerate() {
         for (ai, (algo, theirs, iterations)) in ALGOS.iter().enumerate() {
-            if !filter.is_empty() && !filter.iter().any(|f| f == algo) {
+            if !filter.keeps(file, algo) {
                 continue;
             }
             let n = ((f64::from(*iterations) * scale).round() as u32).max(1);
@@ -125,7 +143,7 @@ type Table = Vec<(usize, usize, f64)>;
 fn print_table(table: &[(usize, usize, f64)], unit: &str) {
     println!("| variant | {} |", ALGOS.iter().map(|a| a.0).collect::<Vec<_>>().join(" | "));
     println!("|---|{}", "---|".repeat(ALGOS.len()));
-    for (si, (_, _, name)) in SCENES.iter().enumerate() {
+    for (si, (_, _, name)) in SCENES.iter().enumerate().filter(|(si, _)| table.iter().any(|t| t.0 == *si)) {
         let cells: Vec<String> = (0..ALGOS.len()).map(|ai| table.iter().find(|t| t.0 == si && t.1 == ai).map_or("–".to_string(), |t| format!("{:.2}", t.2))).collect();
         println!("| {name} | {} |", cells.join(" | "));
     }
@@ -138,7 +156,7 @@ fn print_table(table: &[(usize, usize, f64)], unit: &str) {
 
 /// The equal-time comparison (see the header): for each time, scene and algorithm, SmallVCM's and
 /// cesta's MSE against the scene's reference, and their ratio.
-fn equal_time(smallvcm: &Path, times: &[f64], filter: &[String]) {
+fn equal_time(smallvcm: &Path, times: &[f64], filter: &Filter) {
     let cesta = Path::new(env!("CARGO_BIN_EXE_cesta"));
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let scenes = root.join("scenes");
@@ -152,7 +170,7 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &[String]) {
         let (mut table, mut per_second): (Table, Table) = (Vec::new(), Vec::new());
         for (si, (file, id, name)) in SCENES.iter().enumerate() {
             for (ai, (algo, theirs, _)) in ALGOS.iter().enumerate() {
-                if !filter.is_empty() && !filter.iter().any(|f| f == algo) {
+                if !filter.keeps(file, algo) {
                     continue;
                 }
                 // The reference: the unbiased algorithms that cannot sample every path (pt, lt, bdpt
