@@ -27,9 +27,9 @@
 //! `CESTA_REFERENCE_SECONDS` each (default 300), cached in `target/equal-time/`. Each is two
 //! independent halves with seeds of their own; their difference estimates the reference's own
 //! variance, which is subtracted from both MSEs (else it adds the same to both and pulls every
-//! ratio toward 1). SmallVCM's image
-//! is read from its Radiance HDR file (8-bit mantissas: an error of about 10⁻⁷ in MSE, far below
-//! the noise compared).
+//! ratio toward 1). SmallVCM's image is read from its Radiance HDR file (8-bit mantissas, rounded
+//! down: its means come out about 0.4 % low, which adds at most about 4 · 10⁻⁶ to an MSE, far
+//! below the noise compared).
 //!
 //! What is compared: the same scenes (`scenes/cornell-*.toml` are SmallVCM's, see
 //! ../shared/reference-scenes.md), the same path lengths and samples per iteration (one camera
@@ -213,6 +213,10 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &Filter) {
                 // The MSE against a noisy reference is the image's plus the reference's own variance:
                 // take that out, or it adds the same to both and pulls the ratio toward 1.
                 let (ms, mc) = (mse(&theirs_img, &reference, &skip) - noise, mse(&ours_img, &reference, &skip) - noise);
+                if !(ms > 0.0 && mc > 0.0) {
+                    eprintln!("{seconds} s, {name:26} {algo:5}: skipped, the reference's own variance ({noise:.3e}) is as large as an image's MSE against it (SmallVCM {:.3e}, cesta {:.3e}): give a larger CESTA_REFERENCE_SECONDS", ms + noise, mc + noise);
+                    continue;
+                }
                 let ratio = ms / mc;
                 eprintln!(
                     "{seconds} s, {name:26} {algo:5}: SmallVCM {wall_s:6.2} s MSE {ms:.3e} (mean {:.4}), cesta {wall_c:6.2} s MSE {mc:.3e} (mean {:.4}), reference mean {:.4}, its own variance {noise:.3e} (taken out){}: ratio {ratio:.2}",
