@@ -187,8 +187,8 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &Filter) {
                         let path = refs.join(format!("{}-{ref_algo}-{reference_seconds}s-half{h}.pfm", file.trim_end_matches(".toml")));
                         if !path.exists() {
                             eprintln!("{name}: rendering half {h} of the {ref_algo} reference, {} s …", reference_seconds / 2.0);
-                            let mut r = Command::new(cesta);
-                            r.arg("render").arg(scenes.join(file)).args(["--algo", ref_algo, "--max-length", "10", "--seed", &seed.to_string(), "--time", &(reference_seconds / 2.0).to_string(), "-q", "--out"]).arg(&path);
+                            let mut r = cesta_render(cesta, &scenes.join(file), ref_algo, &path);
+                            r.args(["--seed", &seed.to_string(), "--time", &(reference_seconds / 2.0).to_string()]);
                             timed(r);
                         }
                         Image::load(&path).unwrap()
@@ -273,8 +273,8 @@ fn mean(img: &Image, skip: &[bool]) -> f64 {
 fn directly_seen_lights(cesta: &Path, scene: &Path, dir: &Path) -> Vec<bool> {
     let path = dir.join(format!("{}-lights-seen.pfm", scene.file_stem().unwrap().to_string_lossy()));
     if !path.exists() {
-        let mut c = Command::new(cesta);
-        c.arg("render").arg(scene).args(["--algo", "bdpt", "--technique", "1,1", "--unweighted", "--spp", "4", "-q", "--out"]).arg(&path);
+        let mut c = cesta_render(cesta, scene, "bdpt", &path);
+        c.args(["--technique", "1,1", "--unweighted", "--spp", "4"]);
         timed(c);
     }
     Image::load(&path).unwrap().pixels.iter().map(|p| p.max_element() > 0.0).collect()
