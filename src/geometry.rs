@@ -153,20 +153,58 @@ pub fn intersect_triangle(ray: &Ray, sh: &RayShear, p: &[Vec3; 3], t_max: f32) -
     }
     let inv = 1.0 / det;
     let t = tt * inv;
-    // pbrt-v3 §3.9.6: make sure t is conservatively greater than zero.
-    let max_zt = az.abs().max(bz.abs()).max(cz.abs());
-    let delta_z = gamma(3) * max_zt;
-    let max_xt = ax.abs().max(bx.abs()).max(cx.abs());
-    let max_yt = ay.abs().max(by.abs()).max(cy.abs());
-    let delta_x = gamma(5) * (max_xt + max_zt);
-    let delta_y = gamma(5) * (max_yt + max_zt);
-    let delta_e = 2.0 * (gamma(2) * max_xt * max_yt + delta_y * max_xt + delta_x * max_yt);
-    let max_e = u.abs().max(v.abs()).max(w.abs());
-    let delta_t = 3.0 * (gamma(3) * max_e * max_zt + delta_e * max_zt + delta_z * max_e) * inv.abs();
-    if t <= delta_t {
+    if t <= delta_t([ax, bx, cx], [ay, by, cy], [az, bz, cz], [u, v, w], inv.abs()) {
         return None;
     }
     Some(TriHit { t, b: [u * inv, v * inv, w * inv] })
+}
+
+/// The numbers [`delta_t`] is computed in: `f32` for one triangle, packet lanes for eight.
+trait Num: Copy + std::ops::Add<Output = Self> + std::ops::Mul<Output = Self> {
+    fn splat(x: f32) -> Self;
+    /// max(|a|, |b|, |c|).
+    fn abs_max3(a: Self, b: Self, c: Self) -> Self;
+}
+
+impl Num for f32 {
+    #[inline(always)]
+    fn splat(x: f32) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn abs_max3(a: Self, b: Self, c: Self) -> Self {
+        a.abs().max(b.abs()).max(c.abs())
+    }
+}
+
+impl Num for Lanes {
+    #[inline(always)]
+    fn splat(x: f32) -> Self {
+        Lanes::splat(x)
+    }
+    /// `fast_max` is `f32::max` for the finite values of the lanes it is used on (those that pass
+    /// the other tests).
+    #[inline(always)]
+    fn abs_max3(a: Self, b: Self, c: Self) -> Self {
+        a.abs().fast_max(b.abs()).fast_max(c.abs())
+    }
+}
+
+/// pbrt-v3 §3.9.6: the bound δt on the rounding error of a triangle hit's distance, which must be
+/// exceeded for t to be conservatively greater than zero. From the sheared vertices' coordinates
+/// (x, y and the scaled z of each), the edge functions `e` and 1 / |det|; one formula for the
+/// scalar test and the packets, so both give the same bound to the bit.
+#[inline(always)]
+fn delta_t<T: Num>(x: [T; 3], y: [T; 3], z: [T; 3], e: [T; 3], inv_abs: T) -> T {
+    let max_zt = T::abs_max3(z[0], z[1], z[2]);
+    let delta_z = T::splat(gamma(3)) * max_zt;
+    let max_xt = T::abs_max3(x[0], x[1], x[2]);
+    let max_yt = T::abs_max3(y[0], y[1], y[2]);
+    let delta_x = T::splat(gamma(5)) * (max_xt + max_zt);
+    let delta_y = T::splat(gamma(5)) * (max_yt + max_zt);
+    let delta_e = T::splat(2.0) * (T::splat(gamma(2)) * max_xt * max_yt + delta_y * max_xt + delta_x * max_yt);
+    let max_e = T::abs_max3(e[0], e[1], e[2]);
+    T::splat(3.0) * (T::splat(gamma(3)) * max_e * max_zt + delta_e * max_zt + delta_z * max_e) * inv_abs
 }
 
 /// Triangles per packet: eight single-precision lanes fill one AVX register.
@@ -240,14 +278,13 @@ impl HalfSpaces {
     }
 }
 
-/// `intersect_triangle` for every lane of a packet at once, but for its last test: the lanes hit
-/// before `t_max` (candidates) and their distances.
+/// `intersect_triangle` for every lane of a packet at once: the lanes hit before `t_max`, their
+/// distances and barycentrics.
 ///
-/// Lane for lane it is the same arithmetic as the scalar test, so the same distances to the bit;
-/// the rejections become one acceptance mask, which also rejects NaN (the empty lanes). The last
-/// test, the conservative bound on t that keeps a ray from hitting the surface it leaves, is left
-/// to the caller: it almost never rejects a hit, so the caller runs the scalar test on the one
-/// candidate it keeps (which also gives the barycentrics) and searches again only if that fails.
+/// Lane for lane it is the same arithmetic as the scalar test, in the same order, so the same
+/// distances and barycentrics to the bit; the rejections become one acceptance mask, which also
+/// rejects NaN (the empty lanes). The last test, the conservative bound on t that keeps a ray from
+/// hitting the surface it leaves, is made only when some lane passed the others.
 #[must_use]
 #[inline(always)]
 pub fn intersect_packet(ray: &Ray, sh: &RayShear, pk: &TrianglePacket, t_max: f32) -> PacketHits {
@@ -296,20 +333,34 @@ pub fn intersect_packet(ray: &Ray, sh: &RayShear, pk: &TrianglePacket, t_max: f3
             }
         }
     }
-    PacketHits { hits, t: tt * (Lanes::ONE / det) }
+    // Most packets are missed: the division and the bound are made only for one that is hit.
+    let (mut inv, mut t) = (Lanes::ZERO, Lanes::ZERO);
+    if hits != 0 {
+        inv = Lanes::ONE / det;
+        t = tt * inv;
+        // The last test of `intersect_triangle`: t conservatively greater than zero.
+        let bound = delta_t([ax, bx, cx], [ay, by, cy], [az, bz, cz], [u, v, w], inv.abs());
+        hits &= !t.simd_le(bound).to_bitmask();
+    }
+    PacketHits { hits, t, inv, u, v, w }
 }
 
-/// What [`intersect_packet`] finds: the lanes that pass every test of `intersect_triangle` but
-/// the last, the conservative bound on t, and their distances.
+/// What [`intersect_packet`] finds: the lanes that pass every test of `intersect_triangle`, their
+/// distances, and what their barycentrics are made from.
 #[derive(Clone, Copy, Debug)]
 pub struct PacketHits {
-    /// Bit i: lane i is a candidate.
+    /// Bit i: lane i is hit.
     pub hits: u32,
     t: Lanes,
+    /// 1 / det and the edge functions: barycentric k of a lane is its edge function k times 1 / det.
+    inv: Lanes,
+    u: Lanes,
+    v: Lanes,
+    w: Lanes,
 }
 
 impl PacketHits {
-    /// The nearest candidate lane (the first of equals) and its distance.
+    /// The nearest lane hit (the first of equals) and its distance.
     #[must_use]
     #[inline(always)]
     pub fn nearest(&self) -> Option<(usize, f32)> {
@@ -327,6 +378,14 @@ impl PacketHits {
             rest &= rest - 1;
         }
         Some((best, t[best]))
+    }
+
+    /// The barycentrics of lane `i`, as `intersect_triangle` gives them.
+    #[must_use]
+    #[inline(always)]
+    pub fn barycentrics(&self, i: usize) -> [f32; 3] {
+        let inv = self.inv.to_array()[i];
+        [self.u.to_array()[i] * inv, self.v.to_array()[i] * inv, self.w.to_array()[i] * inv]
     }
 }
 

@@ -5,7 +5,7 @@ use crate::bsdf::{Bsdf, Lobe, Material};
 use crate::bvh::Bvh;
 use crate::camera::Camera;
 use crate::geometry::{
-    intersect_packet, intersect_sphere, intersect_triangle, sphere_point, triangle_point, Aabb, Ray, RayShear, TrianglePacket, HalfSpaces, LANES,
+    intersect_packet, intersect_sphere, intersect_triangle, sphere_point, triangle_point, Aabb, Ray, RayShear, TrianglePacket, HalfSpaces,
     NO_PRIM,
 };
 use crate::light::{Light, Target};
@@ -474,10 +474,6 @@ impl Scene {
     }
 
     /// The closest hit without the BVH: the triangles a packet at a time, then the spheres.
-    ///
-    /// The packets leave out the bound on t that keeps a ray from hitting the surface it starts on
-    /// (see `intersect_packet`), so the triangle found is tested again in full. It almost always
-    /// passes; if not, every primitive is tested one by one.
     #[inline(always)]
     fn direct_closest(&self, ray: &Ray) -> Option<(f32, usize, Vec3A)> {
         // The best hit so far in scalars, which stay in registers (an `Option` of it was kept in
@@ -487,18 +483,12 @@ impl Scene {
         let mut sh = None;
         if !self.direct.packets.is_empty() {
             let s = sh.insert(RayShear::new(ray.d));
-            let mut prim = NO_PRIM;
             for pk in &self.direct.packets {
-                if let Some((lane, t)) = intersect_packet(ray, s, pk, t_max).nearest() {
+                let h = intersect_packet(ray, s, pk, t_max);
+                if let Some((lane, t)) = h.nearest() {
                     t_max = t;
-                    prim = pk.prim[lane];
-                }
-            }
-            if prim != NO_PRIM {
-                let i = prim as usize;
-                match self.hit_primitive(ray, &mut sh, i, ray.t_max) {
-                    Some((t, b)) if t == t_max => (best, b0, b1, b2) = (i, b[0], b[1], b[2]),
-                    _ => return self.direct_closest_exact(ray),
+                    best = pk.prim[lane] as usize;
+                    [b0, b1, b2] = h.barycentrics(lane);
                 }
             }
         }
@@ -509,21 +499,6 @@ impl Scene {
             }
         }
         (best != usize::MAX).then_some((t_max, best, Vec3A::new(b0, b1, b2)))
-    }
-
-    /// Every primitive tested one by one, each in full.
-    #[cold]
-    fn direct_closest_exact(&self, ray: &Ray) -> Option<(f32, usize, Vec3A)> {
-        let mut sh = None;
-        let mut best = None;
-        let mut t_max = ray.t_max;
-        for i in 0..self.prims.len() {
-            if let Some((t, bary)) = self.hit_primitive(ray, &mut sh, i, t_max) {
-                t_max = t;
-                best = Some((t, i, Vec3A::from_array(bary)));
-            }
-        }
-        best
     }
 
     /// The distance at which `ray` hits primitive `i` before `t_max`, if it does, with the
@@ -588,11 +563,7 @@ impl Scene {
             let inside = ray.t_max.is_finite() && !d.hull.is_empty() && d.hull.contain_both(ray.o, ray.o + ray.d * ray.t_max, d.hull_eps);
             let packets = if inside { &d.inner_packets } else { &d.packets };
             return d.spheres.iter().any(|&i| self.hit_primitive(ray, &mut sh, i as usize, ray.t_max).is_some())
-                || packets.iter().any(|pk| {
-                    let h = intersect_packet(ray, sh.get_or_insert_with(|| RayShear::new(ray.d)), pk, ray.t_max);
-                    // Each candidate tested in full (see `direct_closest`); the first usually passes.
-                    (0..LANES).filter(|i| h.hits >> i & 1 != 0).any(|i| self.hit_primitive(ray, &mut sh, pk.prim[i] as usize, ray.t_max).is_some())
-                });
+                || packets.iter().any(|pk| intersect_packet(ray, sh.get_or_insert_with(|| RayShear::new(ray.d)), pk, ray.t_max).hits != 0);
         }
         self.bvh.any(ray, |i, t_max| self.hit_primitive(ray, &mut sh, i, t_max).is_some())
     }

@@ -60,9 +60,9 @@ fn direct_intersection_finds_the_bvh_hits() {
 /// The triangle packets against the BVH's one-by-one test, and shadow rays that skip the walls
 /// between points inside the box against those that test them: rays through the box and from
 /// outside it, and rays that start on its edges, a few ulps inside, where the neighbouring wall
-/// lies within the rounding error. There the packets' candidate fails the full test and the search
-/// is repeated one primitive at a time (about 2 000 of these rays take that path, counted once by
-/// hand).
+/// lies within the rounding error. There only the conservative bound on t rejects that wall, and
+/// the packets must make it lane for lane as the one-by-one test does (without it in the packets,
+/// this test fails).
 #[test]
 fn triangle_packets_find_the_bvh_hits() {
     let mut scene = shipped("cornell-small-spheres-point.toml", Some((32, 32)));
