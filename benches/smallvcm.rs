@@ -108,7 +108,7 @@ fn main() {
     let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
     let out = std::env::temp_dir().join(format!("cesta-vs-smallvcm-{}", std::process::id()));
     std::fs::create_dir_all(&out).unwrap();
-    let mut table: Vec<(usize, usize, f64)> = Vec::new();
+    let mut table: Vec<Cell> = Vec::new();
     for (si, (file, id, _)) in SCENES.iter().enumerate() {
         for (ai, (algo, theirs, iterations)) in ALGOS.iter().enumerate() {
             if !filter.keeps(file, algo) {
@@ -135,12 +135,12 @@ fn main() {
     print_table(&table, "×");
 }
 
-/// (scene, algorithm, ratio) for the table of [`print_table`].
-type Table = Vec<(usize, usize, f64)>;
+/// (scene, algorithm, ratio): one cell of the table of [`print_table`].
+type Cell = (usize, usize, f64);
 
 /// The markdown table of (scene, algorithm, ratio), one row per scene and one column per algorithm,
 /// then the geometric mean and how many ratios are below 2 (`unit` after each figure).
-fn print_table(table: &[(usize, usize, f64)], unit: &str) {
+fn print_table(table: &[Cell], unit: &str) {
     println!("| variant | {} |", ALGOS.iter().map(|a| a.0).collect::<Vec<_>>().join(" | "));
     println!("|---|{}", "---|".repeat(ALGOS.len()));
     for (si, (_, _, name)) in SCENES.iter().enumerate().filter(|(si, _)| table.iter().any(|t| t.0 == *si)) {
@@ -167,7 +167,7 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &Filter) {
     let out = std::env::temp_dir().join(format!("cesta-vs-smallvcm-{}", std::process::id()));
     std::fs::create_dir_all(&out).unwrap();
     for &seconds in times {
-        let (mut table, mut per_second): (Table, Table) = (Vec::new(), Vec::new());
+        let (mut table, mut per_second): (Vec<Cell>, Vec<Cell>) = (Vec::new(), Vec::new());
         for (si, (file, id, name)) in SCENES.iter().enumerate() {
             for (ai, (algo, theirs, _)) in ALGOS.iter().enumerate() {
                 if !filter.keeps(file, algo) {
