@@ -1,7 +1,7 @@
 //! The built scene: primitives in a BVH, materials, lights chosen by power, the camera; ray queries;
 //! and the analysis of which kinds of light path the scene can produce (`SceneInfo`).
 
-use crate::bsdf::{Bsdf, Lobe, Material};
+use crate::bsdf::{Bsdf, Lobe, Material, Model};
 use crate::bvh::Bvh;
 use crate::camera::Camera;
 use crate::geometry::{
@@ -99,6 +99,8 @@ pub struct SceneInfo {
     /// Triangles on the scene's hull (all the scene on one side of their plane), which shadow
     /// rays between points inside it skip; counted where rays skip the BVH.
     pub hull_faces: usize,
+    /// Spheres that rays entering them cross without a search (see `EmptyBall`).
+    pub empty_balls: usize,
 }
 
 impl SceneInfo {
@@ -168,6 +170,10 @@ impl SceneInfo {
                 s += &format!("  shadow rays: the {} hull faces, between two points inside the hull\n", self.hull_faces);
             }
         }
+        if self.empty_balls > 0 {
+            s += &format!("  rays entering a glass sphere: the search, in the {} no other primitive reaches into (the far side is the hit)\n", self.empty_balls);
+            skipped += 1;
+        }
         if skipped == 0 {
             s += "  nothing\n";
         }
@@ -214,6 +220,67 @@ pub struct Scene {
     bvh: Bvh,
     /// Where rays skip the BVH: every triangle in packets, and the other primitives' indices.
     direct: Direct,
+    /// The spheres no other primitive comes near inside: a ray into one finds its far side
+    /// without a search (`Scene::through_ball`).
+    balls: Vec<EmptyBall>,
+}
+
+/// A sphere whose ball no other primitive enters except through the planes in `planes`: a ray
+/// that leaves the sphere inwards meets nothing before the sphere's far side if both ends of the
+/// chord lie in front of every such plane by more than `eps` (the chord is straight, so all of
+/// it does then).
+#[derive(Clone, Debug)]
+struct EmptyBall {
+    prim: u32,
+    centre: Vec3,
+    radius: f32,
+    /// `n · x = d`, with the centre in front: the planes of the triangles that come within
+    /// `radius + eps` of the centre (a floor the sphere rests on).
+    planes: Vec<(Vec3, f32)>,
+    eps: f32,
+}
+
+/// Spheres with more planes near them than this are searched as usual.
+const BALL_PLANES_MAX: usize = 4;
+
+/// The glass spheres of `prims` (the only ones rays enter) that are empty balls, with the
+/// planes that reach them (see [`EmptyBall`]). `eps` is far above the rounding of points
+/// computed on the scene's surfaces.
+fn empty_balls(prims: &[Primitive], materials: &[Material], eps: f32) -> Vec<EmptyBall> {
+    let mut balls = Vec::new();
+    for (i, prim) in prims.iter().enumerate() {
+        let Shape::Sphere { centre, radius, .. } = prim.shape else { continue };
+        if !matches!(materials[prim.material as usize].model, Model::Dielectric { .. }) {
+            continue;
+        }
+        let mut planes: Vec<(Vec3, f32)> = Vec::new();
+        let mut empty = true;
+        for (_, other) in prims.iter().enumerate().filter(|&(j, _)| j != i) {
+            match other.shape {
+                Shape::Triangle { p } => {
+                    let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+                    if n == Vec3::ZERO {
+                        continue; // degenerate: no ray hits it
+                    }
+                    let d = n.dot(p[0]);
+                    let (n, d) = if n.dot(centre) >= d { (n, d) } else { (-n, -d) };
+                    if n.dot(centre) - d < radius + eps && !planes.iter().any(|&(m, e)| m == n && e == d) {
+                        planes.push((n, d));
+                    }
+                }
+                Shape::Sphere { centre: c, radius: r, .. } => {
+                    // Apart, or this ball inside the other sphere, with `eps` to spare (a sphere
+                    // inside this one would be in the way of its chords).
+                    let dist = (c - centre).length();
+                    empty &= dist >= radius + r + eps || r - dist >= radius + eps;
+                }
+            }
+        }
+        if empty && planes.len() <= BALL_PLANES_MAX {
+            balls.push(EmptyBall { prim: i as u32, centre, radius, planes, eps });
+        }
+    }
+    balls
 }
 
 /// The primitives as brute force tests them: triangles eight at a time, spheres one by one.
@@ -233,12 +300,18 @@ struct Direct {
     hull_eps: f32,
 }
 
+/// How far from a surface a point computed on it may lie, with room to spare: 2⁻¹⁸ of the scene's
+/// size (32 ulps of its largest coordinates).
+fn surface_eps(bound_radius: f32) -> f32 {
+    bound_radius * (-18.0f32).exp2()
+}
+
 /// Scenes with more primitives than this skip the search for hull faces (it costs n²).
 const HULL_MAX: usize = 256;
 
 impl Direct {
     fn new(prims: &[Primitive], bound_radius: f32) -> Self {
-        let hull_eps = bound_radius * (-18.0f32).exp2();
+        let hull_eps = surface_eps(bound_radius);
         let mut triangles = Vec::new();
         let mut inner = Vec::new();
         let mut spheres = Vec::new();
@@ -394,6 +467,8 @@ impl SceneBuilder {
             .collect();
         let direct = if bvh.brute_force { Direct::new(&prims, bound_radius) } else { Direct::default() };
         info.hull_faces = direct.hull_faces;
+        let balls = empty_balls(&prims, &self.materials, surface_eps(bound_radius));
+        info.empty_balls = balls.len();
         Scene {
             camera,
             geometric_normals,
@@ -409,6 +484,7 @@ impl SceneBuilder {
             analytic: self.analytic,
             normals: self.normals,
             direct,
+            balls,
             prims,
             bvh,
         }
@@ -427,6 +503,12 @@ impl Scene {
     #[must_use]
     pub fn brute_force(&self) -> bool {
         self.bvh.brute_force
+    }
+
+    /// Switches the crossing of empty balls without a search (`Scene::through_ball`) off or back
+    /// on; for tests and measurements.
+    pub fn set_empty_balls(&mut self, on: bool) {
+        self.balls = if on { empty_balls(&self.prims, &self.materials, surface_eps(self.bound_radius)) } else { Vec::new() };
     }
 
     /// Forces (or forbids) testing every primitive; for tests and measurements.
@@ -457,6 +539,9 @@ impl Scene {
     #[inline(never)]
     fn closest_hit(&self, ray: &Ray) -> Option<(f32, u32, Vec3A)> {
         count_ray();
+        if let Some((t, i)) = self.through_ball(ray) {
+            return Some((t, i, Vec3A::ZERO));
+        }
         if self.bvh.brute_force {
             let (t, i, bary) = self.direct_closest(ray)?;
             return Some((t, i as u32, bary));
@@ -471,6 +556,18 @@ impl Scene {
         })?;
         // `bary` holds the last triangle accepted, which is the closest (t only decreases).
         Some((t, i as u32, bary))
+    }
+
+    /// The far side of the empty ball the ray enters (it leaves sphere `skip[0]` inwards), when
+    /// nothing else can lie on the chord (see [`EmptyBall`]): the hit the search would find, the
+    /// same distance from the same test, without testing anything else.
+    #[inline(always)]
+    #[must_use]
+    pub fn through_ball(&self, ray: &Ray) -> Option<(f32, u32)> {
+        let ball = self.balls.iter().find(|b| b.prim == ray.skip[0])?;
+        let t = intersect_sphere(ray, ball.centre, ball.radius, ray.t_max, true)?;
+        let end = ray.o + ray.d * t;
+        ball.planes.iter().all(|&(n, d)| n.dot(ray.o) - d > ball.eps && n.dot(end) - d > ball.eps).then_some((t, ball.prim))
     }
 
     /// The closest hit without the BVH: the triangles a packet at a time, then the spheres.

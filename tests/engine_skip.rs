@@ -144,3 +144,53 @@ fn light_subpaths_are_skipped_where_nothing_can_join_them() {
     let box_ = shipped("furnace.toml", Some((8, 8)));
     assert!(box_.info.light_paths_contribute() && Bdpt::new(&box_).light_subpaths);
 }
+
+/// A ray that enters a glass sphere no other primitive reaches into meets its far side first: the
+/// closest hit takes it without a search (`Scene::through_ball`) and finds what the search finds,
+/// to the bit. Where the sphere rests on the floor, a chord that ends near the floor may touch it
+/// within the rounding error: there the search is made.
+#[test]
+fn rays_into_empty_balls_find_the_searched_hits() {
+    use cesta::geometry::NO_PRIM;
+    for (file, balls) in [("cornell-large-glass-point.toml", 1), ("cornell-small-spheres-point.toml", 1)] {
+        let mut scene = shipped(file, Some((16, 16)));
+        assert_eq!(scene.info.empty_balls, balls, "{file}: the glass sphere stands apart, on the floor");
+        let mut rng = Rng::new(5, 1);
+        let mut rays = Vec::new();
+        let (mut bottom, mut skipped) = (0, 0);
+        for (prim, p) in scene.primitives().iter().enumerate() {
+            let cesta::scene::Shape::Sphere { centre, radius, .. } = p.shape else { continue };
+            if !matches!(scene.materials[p.material as usize].model, cesta::bsdf::Model::Dielectric { .. }) {
+                continue; // rays do not enter the mirror sphere
+            }
+            for k in 0..20_000 {
+                // A point of the sphere reached from its centre (the far side of that ray), then a
+                // ray from it inwards: in a random direction, or (one in four) towards the bottom,
+                // where the sphere touches the floor.
+                let u = sample_uniform_sphere(rng.uniform2());
+                let u = if k % 4 == 0 { Vec3::new(u.x * 0.3, u.y * 0.3, -1.0).normalize() } else { u };
+                let Some(h) = scene.intersect(&Ray::new(centre, u)) else { continue };
+                assert_eq!(h.prim, prim as u32);
+                let d = if k % 4 == 0 { (centre - Vec3::Z * radius - h.p).normalize() } else { sample_uniform_sphere(rng.uniform2()) };
+                let d = if d.dot(h.p - centre) < 0.0 { d } else { -d };
+                let ray = h.spawn(d);
+                assert_eq!(ray.skip, [prim as u32, NO_PRIM]);
+                let fast = scene.through_ball(&ray).is_some();
+                if k % 4 == 0 {
+                    bottom += 1;
+                    skipped += usize::from(!fast);
+                }
+                rays.push(ray);
+            }
+        }
+        let cast = |scene: &Scene| -> Vec<_> { rays.iter().map(|r| scene.intersect(r).map(|h| (h.prim, h.t.to_bits(), h.p.to_array().map(f32::to_bits)))).collect() };
+        let with = cast(&scene);
+        let answered = rays.iter().filter(|r| scene.through_ball(r).is_some()).count();
+        scene.set_empty_balls(false);
+        assert!(rays.iter().all(|r| scene.through_ball(r).is_none()));
+        let differ = with.iter().zip(cast(&scene)).filter(|(a, b)| **a != *b).count();
+        assert_eq!(differ, 0, "{file}: rays whose hit differs from the search's");
+        assert!(answered * 10 > rays.len() * 6, "{file}: most rays into a sphere are answered without a search ({answered} of {})", rays.len());
+        assert!(skipped * 10 > bottom * 9, "{file}: chords that end at the floor are searched ({skipped} of {bottom})");
+    }
+}
