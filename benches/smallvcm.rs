@@ -9,6 +9,9 @@
 //! algorithm names to filter: `… --bench smallvcm -- pt vcm`, and any other word keeps the scenes
 //! whose file name holds it (`-- bdpt glass`). `CESTA_BENCH_ROUNDS=N` sets the runs
 //! of each program per pair (default 2), `CESTA_BENCH_SCALE=F` multiplies the iterations.
+//! Where the equal-time mode below has cached a reference (`CESTA_REFERENCE_SECONDS` says which),
+//! the unbiased pairs' images of the last round are also compared with it: the two MSEs at equal
+//! iterations times the speed ratio give the MSE × time ratio without one run's drift in it.
 //!
 //! SmallVCM is not part of cesta: build it from its public source (github.com/SmallVCM/SmallVCM,
 //! its last release), outside this repository, with a fifth scene configuration for the large
@@ -29,11 +32,14 @@
 //! variance, which is subtracted from both MSEs (else it adds the same to both and pulls every
 //! ratio toward 1). SmallVCM's image is read from its Radiance HDR file (8-bit mantissas, rounded
 //! down: its means come out about 0.4 % low, which adds at most about 4 · 10⁻⁶ to an MSE, far
-//! below the noise compared).
+//! below the noise compared). One run's ratio is itself a random number: each MSE comes with its
+//! standard error over the pixels (`mse`), and the last table gives the ratio's 2σ interval and
+//! counts the pairs it puts clearly above or below 2 (one firefly in an image widens it).
 //!
 //! What is compared: the same scenes (`scenes/cornell-*.toml` are SmallVCM's, see
 //! ../shared/reference-scenes.md), the same path lengths and samples per iteration (one camera
-//! path per pixel, one light path per pixel); `ppm` is run as `benches/reference.rs` runs it
+//! path per pixel, one light path per pixel), the same MIS heuristic (cesta is run with
+//! `--mis balance`, SmallVCM's); `ppm` is run as `benches/reference.rs` runs it
 //! (512² photon paths per pass, SmallVCM's radius 0.003 of the scene's radius). Both write their
 //! image at the end (SmallVCM an HDR file, cesta a PFM).
 
@@ -81,10 +87,12 @@ fn timed(mut cmd: Command) -> Duration {
     took
 }
 
-/// cesta's `render` of `file` with `algo` as the side-by-side runs it, writing `out`.
+/// cesta's `render` of `file` with `algo` as the side-by-side runs it, writing `out`: with
+/// SmallVCM's MIS heuristic, the balance heuristic (its `Mis` returns the density itself), where
+/// cesta's default is the power heuristic; with its own, cesta would render another estimator.
 fn cesta_render(cesta: &Path, scene: &Path, algo: &str, out: &Path) -> Command {
     let mut c = Command::new(cesta);
-    c.arg("render").arg(scene).args(["--algo", algo, "--max-length", "10", "-q", "--out"]).arg(out);
+    c.arg("render").arg(scene).args(["--algo", algo, "--max-length", "10", "--mis", "balance", "-q", "--out"]).arg(out);
     if algo == "ppm" {
         c.args(["--light-paths", "262144", "--max-radius", "0.003"]);
     }
@@ -109,6 +117,10 @@ fn main() {
     let out = std::env::temp_dir().join(format!("cesta-vs-smallvcm-{}", std::process::id()));
     std::fs::create_dir_all(&out).unwrap();
     let mut table: Vec<Cell> = Vec::new();
+    // The unbiased pairs' MSE × time from the same runs, where a reference is cached.
+    let refs = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/equal-time");
+    let reference_seconds: f64 = cesta::app::bench::env_or("CESTA_REFERENCE_SECONDS", 300.0);
+    let (mut efficiency, mut intervals): (Vec<Cell>, Vec<Interval>) = (Vec::new(), Vec::new());
     for (si, (file, id, _)) in SCENES.iter().enumerate() {
         for (ai, (algo, theirs, iterations)) in ALGOS.iter().enumerate() {
             if !filter.keeps(file, algo) {
@@ -127,26 +139,75 @@ fn main() {
             let ratio = best_s.as_secs_f64() / best_c.as_secs_f64();
             eprintln!("{:28} {:5} {n:3} iterations: SmallVCM {:6.2} s, cesta {:6.2} s, ratio {ratio:.2}", SCENES[si].2, algo, best_s.as_secs_f64(), best_c.as_secs_f64());
             table.push((si, ai, ratio));
+            // Both images of the last round hold the same iterations of the same estimator: their
+            // MSEs' ratio times the speed ratio is the MSE × time ratio of the equal-time mode,
+            // with the times of the alternated runs instead of one run's (which the machine's
+            // drift moves by as much as the speed). The photon mappers are left out: their radii
+            // shrink with the iterations, so equal iterations are not equal time for them.
+            if matches!(*algo, "pt" | "lt" | "bdpt") {
+                if let Some(reference) = Reference::get(cesta, &scenes.join(file), &refs, algo, reference_seconds, false) {
+                    let theirs_img = read_hdr(&out.join("smallvcm.hdr"));
+                    let ours_img = Image::load(&out.join("cesta.pfm")).unwrap();
+                    if let Some(((ms, se_s), (mc, se_c))) = reference.errors(&theirs_img, &ours_img, &format!("{} {algo}", SCENES[si].2)) {
+                        let r = ms / mc * ratio;
+                        eprintln!("{:28} {:5}: MSE SmallVCM {ms:.3e} ±{:.0} %, cesta {mc:.3e} ±{:.0} %: MSE × time ratio {r:.2}", SCENES[si].2, algo, 100.0 * se_s / ms, 100.0 * se_c / mc);
+                        efficiency.push((si, ai, r));
+                        intervals.push(interval(si, ai, r, (se_s / ms).hypot(se_c / mc)));
+                    }
+                }
+            }
         }
     }
     let _ = std::fs::remove_dir_all(&out);
     // The table: one row per scene, one column per algorithm, SmallVCM's time over cesta's.
     println!();
     print_table(&table, "×");
+    if !efficiency.is_empty() {
+        println!("\nMSE × time from the same runs, SmallVCM's over cesta's (against the cached {reference_seconds} s references):\n");
+        print_table(&efficiency, "");
+        print_intervals(&intervals);
+    }
+}
+
+/// (scene, algorithm, low, high): the 2σ interval of a ratio.
+type Interval = (usize, usize, f64, f64);
+
+/// The 2σ interval of `ratio`, whose relative standard error is `rel` (on its logarithm).
+fn interval(si: usize, ai: usize, ratio: f64, rel: f64) -> Interval {
+    (si, ai, ratio * (-2.0 * rel).exp(), ratio * (2.0 * rel).exp())
+}
+
+/// The table of 2σ intervals, and how many lie wholly above or below 2.
+fn print_intervals(intervals: &[Interval]) {
+    // How far one run's figure can be trusted: ±2 standard errors of the ratio above.
+    println!("\nIts 2σ interval (from the spread of the pixels' squared errors, not the machine's drift):\n");
+    print_grid(|si, ai| intervals.iter().find(|t| t.0 == si && t.1 == ai).map(|t| format!("{:.2}–{:.2}", t.2, t.3)));
+    let below = intervals.iter().filter(|t| t.3 < 2.0).count();
+    let above = intervals.iter().filter(|t| t.2 >= 2.0).count();
+    println!("\n{above} of {} pairs at 2 or above beyond the interval, {below} below 2 beyond it, {} undecided", intervals.len(), intervals.len() - above - below);
 }
 
 /// (scene, algorithm, ratio): one cell of the table of [`print_table`].
 type Cell = (usize, usize, f64);
 
-/// The markdown table of (scene, algorithm, ratio), one row per scene and one column per algorithm,
-/// then the geometric mean and how many ratios are below 2 (`unit` after each figure).
-fn print_table(table: &[Cell], unit: &str) {
+/// A markdown table with one row per scene and one column per algorithm: `text` of the cell of
+/// scene `si` and algorithm `ai`, if it has one.
+fn print_grid(text: impl Fn(usize, usize) -> Option<String>) {
     println!("| variant | {} |", ALGOS.iter().map(|a| a.0).collect::<Vec<_>>().join(" | "));
     println!("|---|{}", "---|".repeat(ALGOS.len()));
-    for (si, (_, _, name)) in SCENES.iter().enumerate().filter(|(si, _)| table.iter().any(|t| t.0 == *si)) {
-        let cells: Vec<String> = (0..ALGOS.len()).map(|ai| table.iter().find(|t| t.0 == si && t.1 == ai).map_or("–".to_string(), |t| format!("{:.2}", t.2))).collect();
-        println!("| {name} | {} |", cells.join(" | "));
+    for (si, (_, _, name)) in SCENES.iter().enumerate() {
+        let cells: Vec<Option<String>> = (0..ALGOS.len()).map(|ai| text(si, ai)).collect();
+        if cells.iter().any(Option::is_some) {
+            let cells: Vec<String> = cells.into_iter().map(|c| c.unwrap_or_else(|| "–".to_string())).collect();
+            println!("| {name} | {} |", cells.join(" | "));
+        }
     }
+}
+
+/// The markdown table of (scene, algorithm, ratio), then the geometric mean and how many ratios
+/// are below 2 (`unit` after each figure).
+fn print_table(table: &[Cell], unit: &str) {
+    print_grid(|si, ai| table.iter().find(|t| t.0 == si && t.1 == ai).map(|t| format!("{:.2}", t.2)));
     if !table.is_empty() {
         let geo = (table.iter().map(|t| t.2.ln()).sum::<f64>() / table.len() as f64).exp();
         let below = table.iter().filter(|t| t.2 < 2.0).count();
@@ -168,39 +229,14 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &Filter) {
     std::fs::create_dir_all(&out).unwrap();
     for &seconds in times {
         let (mut table, mut per_second): (Vec<Cell>, Vec<Cell>) = (Vec::new(), Vec::new());
+        // Per pair: the 2σ interval of the MSE × time ratio (see `mse`).
+        let mut intervals: Vec<Interval> = Vec::new();
         for (si, (file, id, name)) in SCENES.iter().enumerate() {
             for (ai, (algo, theirs, _)) in ALGOS.iter().enumerate() {
                 if !filter.keeps(file, algo) {
                     continue;
                 }
-                // The reference: the unbiased algorithms that cannot sample every path (pt, lt, bdpt
-                // miss some caustics) against a long render of their own, so that what both
-                // programs miss alike does not count; the photon mappers against vcm's full image.
-                // It is rendered as two halves with seeds of their own (neither is cesta's default
-                // seed, so no sample of the compared render is in it), and their difference says how
-                // noisy the reference is (see `reference_noise`).
-                let ref_algo = if matches!(*algo, "pt" | "lt" | "bdpt") { algo } else { "vcm" };
-                let halves: Vec<Image> = [0x0005_eeda_u64, 0x0005_eedb]
-                    .iter()
-                    .enumerate()
-                    .map(|(h, seed)| {
-                        let path = refs.join(format!("{}-{ref_algo}-{reference_seconds}s-half{h}.pfm", file.trim_end_matches(".toml")));
-                        if !path.exists() {
-                            eprintln!("{name}: rendering half {h} of the {ref_algo} reference, {} s …", reference_seconds / 2.0);
-                            let mut r = cesta_render(cesta, &scenes.join(file), ref_algo, &path);
-                            r.args(["--seed", &seed.to_string(), "--time", &(reference_seconds / 2.0).to_string()]);
-                            timed(r);
-                        }
-                        Image::load(&path).unwrap()
-                    })
-                    .collect();
-                let reference = Image { width: halves[0].width, height: halves[0].height, pixels: halves[0].pixels.iter().zip(&halves[1].pixels).map(|(a, b)| (*a + *b) * 0.5).collect() };
-                // SmallVCM's light tracing never joins a light's own point to the camera (the (1, 1)
-                // technique, in `VertexCM`'s light pass): the pixels that see an area light directly
-                // are black in its `lt` image. They are left out of the `lt` comparison (both
-                // programs, and the reference), found as the pixels that (1, 1) alone reaches.
-                let skip = if *algo == "lt" { directly_seen_lights(cesta, &scenes.join(file), &refs) } else { vec![false; reference.pixels.len()] };
-                let noise = reference_noise(&halves[0], &halves[1], &skip);
+                let reference = Reference::get(cesta, &scenes.join(file), &refs, algo, reference_seconds, true).unwrap();
                 let mut s = Command::new(smallvcm);
                 let cpu = seconds * threads as f64;
                 s.args(["-s", &id.to_string(), "-a", theirs, "-t", &cpu.to_string(), "-o"]).arg(out.join("smallvcm.hdr")).current_dir(&out);
@@ -210,26 +246,27 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &Filter) {
                 let wall_c = timed(c).as_secs_f64();
                 let theirs_img = read_hdr(&out.join("smallvcm.hdr"));
                 let ours_img = Image::load(&out.join("cesta.pfm")).unwrap();
-                // The MSE against a noisy reference is the image's plus the reference's own variance:
-                // take that out, or it adds the same to both and pulls the ratio toward 1.
-                let (ms, mc) = (mse(&theirs_img, &reference, &skip) - noise, mse(&ours_img, &reference, &skip) - noise);
-                if !(ms > 0.0 && mc > 0.0) {
-                    eprintln!("{seconds} s, {name:26} {algo:5}: skipped, the reference's own variance ({noise:.3e}) is as large as an image's MSE against it (SmallVCM {:.3e}, cesta {:.3e}): give a larger CESTA_REFERENCE_SECONDS", ms + noise, mc + noise);
-                    continue;
-                }
+                let Some(((ms, se_s), (mc, se_c))) = reference.errors(&theirs_img, &ours_img, &format!("{seconds} s, {name:26} {algo:5}")) else { continue };
                 let ratio = ms / mc;
+                // The ratio's relative standard error, from the two MSEs' (the delta method on ln).
+                let rel = (se_s / ms).hypot(se_c / mc);
                 eprintln!(
-                    "{seconds} s, {name:26} {algo:5}: SmallVCM {wall_s:6.2} s MSE {ms:.3e} (mean {:.4}), cesta {wall_c:6.2} s MSE {mc:.3e} (mean {:.4}), reference mean {:.4}, its own variance {noise:.3e} (taken out){}: ratio {ratio:.2}",
-                    mean(&theirs_img, &skip),
-                    mean(&ours_img, &skip),
-                    mean(&reference, &skip),
-                    match skip.iter().filter(|s| **s).count() {
+                    "{seconds} s, {name:26} {algo:5}: SmallVCM {wall_s:6.2} s MSE {ms:.3e} ±{:.0} % (mean {:.4}), cesta {wall_c:6.2} s MSE {mc:.3e} ±{:.0} % (mean {:.4}), reference mean {:.4}, its own variance {:.3e} (taken out){}: ratio {ratio:.2}",
+                    100.0 * se_s / ms,
+                    mean(&theirs_img, &reference.skip),
+                    100.0 * se_c / mc,
+                    mean(&ours_img, &reference.skip),
+                    mean(&reference.mean, &reference.skip),
+                    reference.noise,
+                    match reference.skip.iter().filter(|s| **s).count() {
                         0 => String::new(),
                         n => format!(", {n} pixels that see a light left out"),
                     }
                 );
                 table.push((si, ai, ratio));
-                per_second.push((si, ai, ratio * wall_s / wall_c));
+                let r = ratio * wall_s / wall_c;
+                per_second.push((si, ai, r));
+                intervals.push(interval(si, ai, r, rel));
             }
         }
         println!("\nSmallVCM's MSE over cesta's at {seconds} s each:\n");
@@ -239,8 +276,68 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &Filter) {
         // of its efficiency) takes out who ran longer.
         println!("\nThe same, MSE × wall time (SmallVCM's over cesta's):\n");
         print_table(&per_second, "");
+        print_intervals(&intervals);
     }
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// A long render of a scene to compare images with, and what the comparison leaves out.
+struct Reference {
+    /// The mean of the two halves.
+    mean: Image,
+    /// Its own variance per pixel and channel (`reference_noise`), taken out of every MSE.
+    noise: f64,
+    /// The pixels left out of the comparison.
+    skip: Vec<bool>,
+}
+
+impl Reference {
+    /// The reference `algo`'s images are compared with, for `seconds` in all, from
+    /// `refs` (`target/equal-time/`); rendered there first if `render`, else `None` when missing.
+    ///
+    /// The unbiased algorithms that cannot sample every path (pt, lt, bdpt miss some caustics)
+    /// are compared with a long render of their own, so that what both programs miss alike does
+    /// not count; the photon mappers with vcm's full image. It is rendered as two halves with
+    /// seeds of their own (neither is cesta's default seed, so no sample of the compared render
+    /// is in it), and their difference says how noisy the reference is (see `reference_noise`).
+    fn get(cesta: &Path, scene: &Path, refs: &Path, algo: &str, seconds: f64, render: bool) -> Option<Reference> {
+        let ref_algo = if matches!(algo, "pt" | "lt" | "bdpt") { algo } else { "vcm" };
+        let stem = scene.file_stem().unwrap().to_string_lossy();
+        let mut halves = Vec::new();
+        for (h, seed) in [0x0005_eeda_u64, 0x0005_eedb].into_iter().enumerate() {
+            let path = refs.join(format!("{stem}-{ref_algo}-{seconds}s-half{h}.pfm"));
+            if !path.exists() {
+                if !render {
+                    return None;
+                }
+                eprintln!("{stem}: rendering half {h} of the {ref_algo} reference, {} s …", seconds / 2.0);
+                let mut r = cesta_render(cesta, scene, ref_algo, &path);
+                r.args(["--seed", &seed.to_string(), "--time", &(seconds / 2.0).to_string()]);
+                timed(r);
+            }
+            halves.push(Image::load(&path).unwrap());
+        }
+        let mean = Image { width: halves[0].width, height: halves[0].height, pixels: halves[0].pixels.iter().zip(&halves[1].pixels).map(|(a, b)| (*a + *b) * 0.5).collect() };
+        // SmallVCM's light tracing never joins a light's own point to the camera (the (1, 1)
+        // technique, in `VertexCM`'s light pass): the pixels that see an area light directly are
+        // black in its `lt` image. They are left out of the `lt` comparison (both programs, and
+        // the reference), found as the pixels that (1, 1) alone reaches.
+        let skip = if algo == "lt" { directly_seen_lights(cesta, scene, refs) } else { vec![false; mean.pixels.len()] };
+        let noise = reference_noise(&halves[0], &halves[1], &skip);
+        Some(Reference { mean, noise, skip })
+    }
+
+    /// SmallVCM's and cesta's MSE against the reference with its own variance taken out (else it
+    /// adds the same to both and pulls their ratio toward 1), each with its standard error; `None`
+    /// (said on stderr, after `what`) when the reference is too noisy to tell.
+    fn errors(&self, theirs: &Image, ours: &Image, what: &str) -> Option<((f64, f64), (f64, f64))> {
+        let ((ms, se_s), (mc, se_c)) = (mse(theirs, &self.mean, &self.skip), mse(ours, &self.mean, &self.skip));
+        if !(ms > self.noise && mc > self.noise) {
+            eprintln!("{what}: skipped, the reference's own variance ({:.3e}) is as large as an image's MSE against it (SmallVCM {ms:.3e}, cesta {mc:.3e}): give a larger CESTA_REFERENCE_SECONDS", self.noise);
+            return None;
+        }
+        Some(((ms - self.noise, se_s), (mc - self.noise, se_c)))
+    }
 }
 
 /// The variance per pixel and channel of the reference made of two independent halves `a` and `b`
@@ -248,18 +345,26 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &Filter) {
 /// MSE(a, b)/4. Independent of the compared image, it adds to its MSE against the reference
 /// (E[(x − r)²] = E[(x − μ)²] + E[(r − μ)²] when both are unbiased for μ).
 fn reference_noise(a: &Image, b: &Image, skip: &[bool]) -> f64 {
-    mse(a, b, skip) / 4.0
+    mse(a, b, skip).0 / 4.0
 }
 
-/// The mean squared difference of `a` and `b` per pixel and channel, over the pixels not in `skip`.
-fn mse(a: &Image, b: &Image, skip: &[bool]) -> f64 {
+/// The mean squared difference of `a` and `b` per pixel and channel, over the pixels not in `skip`,
+/// and its standard error: the standard deviation of the pixels' squared errors over the root of
+/// their number. That error is what one run's MSE can be off by when the pixels' errors are
+/// independent (light tracing's splats are not quite), and it grows with the share a few bright
+/// pixels hold; it cannot see a rare firefly that no pixel of the image happens to hold.
+fn mse(a: &Image, b: &Image, skip: &[bool]) -> (f64, f64) {
     assert!(a.width == b.width && a.height == b.height, "images of different sizes");
-    let (mut sum, mut n) = (0.0f64, 0usize);
+    let (mut sum, mut sum2, mut n) = (0.0f64, 0.0f64, 0usize);
     for ((p, q), _) in a.pixels.iter().zip(&b.pixels).zip(skip).filter(|(_, s)| !**s) {
-        sum += (*p - *q).as_dvec3().length_squared();
-        n += 3;
+        let e = (*p - *q).as_dvec3().length_squared() / 3.0;
+        sum += e;
+        sum2 += e * e;
+        n += 1;
     }
-    sum / n.max(1) as f64
+    let n = n.max(1) as f64;
+    let m = sum / n;
+    (m, ((sum2 / n - m * m).max(0.0) / n).sqrt())
 }
 
 /// The mean of `img` over its pixels and channels, leaving out the pixels in `skip`.
