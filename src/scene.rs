@@ -243,19 +243,35 @@ struct EmptyBall {
 /// Spheres with more planes near them than this are searched as usual.
 const BALL_PLANES_MAX: usize = 4;
 
+/// At most this many empty balls are kept (each ray looks its sphere up among them), and none
+/// are looked for where glass spheres times primitives exceed `BALL_WORK_MAX` (the search costs
+/// that much).
+const BALLS_MAX: usize = 8;
+const BALL_WORK_MAX: usize = 1 << 24;
+
 /// The glass spheres of `prims` (the only ones rays enter) that are empty balls, with the
 /// planes that reach them (see [`EmptyBall`]). `eps` is far above the rounding of points
 /// computed on the scene's surfaces.
 fn empty_balls(prims: &[Primitive], materials: &[Material], eps: f32) -> Vec<EmptyBall> {
+    let glass = |prim: &Primitive| matches!(prim.shape, Shape::Sphere { .. }) && matches!(materials[prim.material as usize].model, Model::Dielectric { .. });
     let mut balls = Vec::new();
+    if prims.iter().filter(|p| glass(p)).count().saturating_mul(prims.len()) > BALL_WORK_MAX {
+        return balls;
+    }
     for (i, prim) in prims.iter().enumerate() {
         let Shape::Sphere { centre, radius, .. } = prim.shape else { continue };
-        if !matches!(materials[prim.material as usize].model, Model::Dielectric { .. }) {
+        if !glass(prim) || balls.len() == BALLS_MAX {
             continue;
         }
         let mut planes: Vec<(Vec3, f32)> = Vec::new();
         let mut empty = true;
-        for (_, other) in prims.iter().enumerate().filter(|&(j, _)| j != i) {
+        for (j, other) in prims.iter().enumerate() {
+            if !empty {
+                break;
+            }
+            if j == i {
+                continue;
+            }
             match other.shape {
                 Shape::Triangle { p } => {
                     let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
@@ -266,6 +282,7 @@ fn empty_balls(prims: &[Primitive], materials: &[Material], eps: f32) -> Vec<Emp
                     let (n, d) = if n.dot(centre) >= d { (n, d) } else { (-n, -d) };
                     if n.dot(centre) - d < radius + eps && !planes.iter().any(|&(m, e)| m == n && e == d) {
                         planes.push((n, d));
+                        empty &= planes.len() <= BALL_PLANES_MAX;
                     }
                 }
                 Shape::Sphere { centre: c, radius: r, .. } => {
@@ -276,7 +293,7 @@ fn empty_balls(prims: &[Primitive], materials: &[Material], eps: f32) -> Vec<Emp
                 }
             }
         }
-        if empty && planes.len() <= BALL_PLANES_MAX {
+        if empty {
             balls.push(EmptyBall { prim: i as u32, centre, radius, planes, eps });
         }
     }

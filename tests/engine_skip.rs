@@ -194,3 +194,17 @@ fn rays_into_empty_balls_find_the_searched_hits() {
         assert!(skipped * 10 > bottom * 9, "{file}: chords that end at the floor are searched ({skipped} of {bottom})");
     }
 }
+
+/// Many glass spheres: at most eight are crossed without a search (each ray looks its sphere up
+/// among them).
+#[test]
+fn empty_balls_are_capped() {
+    let mut text = shipped_text("cornell-large-glass-point.toml");
+    for k in 0..11 {
+        let x = -1.0 + 0.18 * k as f32;
+        text += &format!("\n[[objects]]\ntype = \"sphere\"\ncentre = [{x}, -1.0, 0.8]\nradius = 0.05\nmaterial = \"glass\"\n");
+    }
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell-large-glass-point.toml");
+    let scene = cesta::load::load_str(&text, &path).unwrap();
+    assert_eq!(scene.info.empty_balls, 8, "12 glass spheres, all apart");
+}
