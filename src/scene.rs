@@ -99,7 +99,7 @@ pub struct SceneInfo {
     /// Triangles on the scene's hull (all the scene on one side of their plane), which shadow
     /// rays between points inside it skip; counted where rays skip the BVH.
     pub hull_faces: usize,
-    /// Spheres that rays entering them cross without a search (see `EmptyBall`).
+    /// Glass spheres that rays entering them cross without a search (see `EmptyBall`).
     pub empty_balls: usize,
 }
 
@@ -220,7 +220,7 @@ pub struct Scene {
     bvh: Bvh,
     /// Where rays skip the BVH: every triangle in packets, and the other primitives' indices.
     direct: Direct,
-    /// The spheres no other primitive comes near inside: a ray into one finds its far side
+    /// The glass spheres no other primitive reaches into: a ray into one finds its far side
     /// without a search (`Scene::through_ball`).
     balls: Vec<EmptyBall>,
 }
@@ -234,7 +234,7 @@ struct EmptyBall {
     prim: u32,
     centre: Vec3,
     radius: f32,
-    /// `n · x = d`, with the centre in front: the planes of the triangles that come within
+    /// `n · x = d`, with the centre in front: the triangles' planes that pass within
     /// `radius + eps` of the centre (a floor the sphere rests on).
     planes: Vec<(Vec3, f32)>,
     eps: f32,
