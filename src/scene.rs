@@ -274,11 +274,7 @@ fn empty_balls(prims: &[Primitive], materials: &[Material], eps: f32) -> Vec<Emp
             }
             match other.shape {
                 Shape::Triangle { p } => {
-                    let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
-                    if n == Vec3::ZERO {
-                        continue; // degenerate: no ray hits it
-                    }
-                    let d = n.dot(p[0]);
+                    let Some((n, d)) = triangle_plane(p) else { continue }; // degenerate: no ray hits it
                     let (n, d) = if n.dot(centre) >= d { (n, d) } else { (-n, -d) };
                     if n.dot(centre) - d < radius + eps && !planes.iter().any(|&(m, e)| m == n && e == d) {
                         planes.push((n, d));
@@ -360,14 +356,16 @@ impl Direct {
     }
 }
 
+/// The plane `n · x = d` of triangle `p` (unit `n`, the winding's side), if it is not degenerate.
+fn triangle_plane(p: [Vec3; 3]) -> Option<(Vec3, f32)> {
+    let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+    (n != Vec3::ZERO).then(|| (n, n.dot(p[0])))
+}
+
 /// The plane `n · x = d` of triangle `p`, oriented so that every primitive lies on its front
 /// (within `eps`), if one orientation does: then the triangle is a hull face.
 fn hull_plane(prims: &[Primitive], p: [Vec3; 3], eps: f32) -> Option<(Vec3, f32)> {
-    let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
-    if n == Vec3::ZERO {
-        return None;
-    }
-    let d = n.dot(p[0]);
+    let (n, d) = triangle_plane(p)?;
     let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
     for prim in prims {
         match prim.shape {
