@@ -23,10 +23,6 @@ impl Frame {
     pub fn new(width: u32, height: u32) -> Self {
         Frame { width, height, pixels: vec![Vec3::ZERO; (width * height) as usize], rejected: 0 }
     }
-    pub fn clear(&mut self) {
-        self.pixels.fill(Vec3::ZERO);
-        self.rejected = 0;
-    }
 }
 
 /// True for a value the film may receive: finite and non-negative in every channel.
@@ -52,22 +48,34 @@ impl Film {
         Film { width, height, sum: vec![DVec3::ZERO; (width * height) as usize], iterations: 0, rejected: 0 }
     }
 
-    pub fn add(&mut self, frame: &Frame) {
-        for (s, p) in self.sum.iter_mut().zip(&frame.pixels) {
-            *s += p.as_dvec3();
-        }
+    /// Adds an iteration's frame to the sum, and clears the frame.
+    pub fn add(&mut self, frame: &mut Frame) {
+        self.take(frame, |s, p| *s += p.as_dvec3());
         self.iterations += 1;
-        self.rejected += frame.rejected;
     }
 
-    /// Counts one more iteration whose frame is the whole estimate so far (progressive methods).
-    pub fn replace(&mut self, frame: &Frame) {
+    /// Counts one more iteration whose frame is the whole estimate so far (progressive methods),
+    /// and clears the frame.
+    pub fn replace(&mut self, frame: &mut Frame) {
         self.iterations += 1;
         let k = self.iterations as f64;
-        for (s, p) in self.sum.iter_mut().zip(&frame.pixels) {
-            *s = if crate::film::valid_sample(*p) { p.as_dvec3() * k } else { DVec3::ZERO };
-        }
+        self.take(frame, |s, p| *s = if valid_sample(p) { p.as_dvec3() * k } else { DVec3::ZERO });
+    }
+
+    /// `f(sum, value)` for every pixel, then the frame cleared for the next iteration: one pass,
+    /// in parallel. (Serial, the adding and clearing took 3–4 % of a path-tracing iteration on two
+    /// cores, while the other core waited.)
+    fn take(&mut self, frame: &mut Frame, f: impl Fn(&mut DVec3, Vec3) + Sync) {
+        use rayon::prelude::*;
+        const CHUNK: usize = 1 << 14;
+        self.sum.par_chunks_mut(CHUNK).zip(frame.pixels.par_chunks_mut(CHUNK)).for_each(|(sums, pixels)| {
+            for (s, p) in sums.iter_mut().zip(pixels) {
+                f(s, *p);
+                *p = Vec3::ZERO;
+            }
+        });
         self.rejected += frame.rejected;
+        frame.rejected = 0;
     }
 
     /// The mean of the iterations: the image.

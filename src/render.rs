@@ -401,12 +401,12 @@ pub fn render_observed(
             interrupted = true;
             break;
         }
-        frame.clear();
+        // The frame starts zero and `Film::add` and `replace` leave it so.
         algorithm.iteration(scene, settings, done, &mut frame);
         if algorithm.cumulative() {
-            film.replace(&frame);
+            film.replace(&mut frame);
         } else {
-            film.add(&frame);
+            film.add(&mut frame);
         }
         let observing = Instant::now();
         observe(&film, elapsed(paused));
