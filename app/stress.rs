@@ -16,7 +16,7 @@ use crate::film::Image;
 use crate::load::load_str;
 use crate::options::Options;
 use crate::render::{render_with_threads, AlgorithmEntry, Settings, Stop};
-use crate::sampling::{sample_cos_hemisphere, sample_concentric_disk, sample_phong_lobe, sample_uniform_sphere, sample_uniform_triangle, cos_hemisphere_pdf, phong_lobe_pdf};
+use crate::sampling::{sample_cos_hemisphere, sample_uniform_disk, sample_phong_lobe, sample_uniform_sphere, sample_uniform_triangle, cos_hemisphere_pdf, phong_lobe_pdf};
 use crate::scene::Scene;
 use glam::{Vec2, Vec3};
 use std::path::Path;
@@ -418,7 +418,7 @@ pub fn sampling_cases() -> Vec<Outcome> {
             if !unit(s) {
                 bad.push(format!("uniform sphere at {u}: {s}"));
             }
-            let d = sample_concentric_disk(u);
+            let d = sample_uniform_disk(u);
             if !d.is_finite() || d.length() > 1.0 + 1e-6 {
                 bad.push(format!("disk at {u}: {d}"));
             }

@@ -10,7 +10,7 @@
 use crate::geometry::{Ray, NO_PRIM};
 use crate::math::{offset_ray_origin, Frame};
 use crate::sampling::{
-    cos_hemisphere_pdf, sample_concentric_disk, sample_cos_hemisphere, sample_uniform_sphere, sample_uniform_triangle,
+    cos_hemisphere_pdf, sample_uniform_disk, sample_cos_hemisphere, sample_uniform_sphere, sample_uniform_triangle,
     uniform_sphere_pdf,
 };
 use glam::{Vec2, Vec3};
@@ -336,7 +336,7 @@ impl Light {
 /// A point on the disc of the bounding sphere's radius, perpendicular to `dir`, upstream of the scene.
 fn disc_origin(dir: Vec3, u: Vec2, centre: Vec3, radius: f32) -> (Vec3, f32) {
     let frame = Frame::new(dir);
-    let d = sample_concentric_disk(u) * radius;
+    let d = sample_uniform_disk(u) * radius;
     let origin = centre - dir * radius + frame.s * d.x + frame.t * d.y;
     (origin, 1.0 / (PI * radius * radius))
 }

@@ -5,15 +5,12 @@ use crate::math::sin_cos_turns;
 use glam::{Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
 
-/// Cosine-weighted hemisphere (Malley's method: a uniform point on the disk, r = √u₁, φ = 2πu₂,
-/// lifted to the hemisphere). The polar map is cheaper than the concentric one and, with independent
-/// random numbers, just as good.
+/// Cosine-weighted hemisphere (Malley's method: a uniform point on the disk, lifted to the
+/// hemisphere).
 #[must_use]
 pub fn sample_cos_hemisphere(u: Vec2) -> Vec3 {
-    let r2 = u.x;
-    let r = r2.sqrt();
-    let (s, c) = sin_cos_turns(u.y);
-    Vec3::new(r * c, r * s, (1.0 - r2).max(0.0).sqrt())
+    let d = sample_uniform_disk(u);
+    Vec3::new(d.x, d.y, (1.0 - u.x).max(0.0).sqrt())
 }
 
 /// Solid-angle density of [`sample_cos_hemisphere`]: cos θ / π (0 below the horizon).
@@ -37,22 +34,18 @@ pub fn uniform_sphere_pdf() -> f32 {
     0.25 * FRAC_1_PI
 }
 
-/// Shirley–Chiu concentric mapping of the unit square onto the unit disk (area-preserving).
+/// Uniform point on the unit disk by the polar map, r = √u₁ and φ = 2πu₂ (area-preserving:
+/// dA = ½ d(r²) dφ = π du₁ du₂). Shirley and Chiu's concentric map keeps neighbouring samples
+/// apart, which matters only for stratified random numbers; for independent ones the polar map is
+/// as good and cheaper (no branch on the octant, no division, no library sine and cosine).
 #[must_use]
-pub fn sample_concentric_disk(u: Vec2) -> Vec2 {
-    let o = 2.0 * u - Vec2::ONE;
-    if o.x == 0.0 && o.y == 0.0 {
-        return Vec2::ZERO;
-    }
-    let (r, theta) = if o.x.abs() > o.y.abs() {
-        (o.x, (PI / 4.0) * (o.y / o.x))
-    } else {
-        (o.y, PI / 2.0 - (PI / 4.0) * (o.x / o.y))
-    };
-    Vec2::new(r * theta.cos(), r * theta.sin())
+pub fn sample_uniform_disk(u: Vec2) -> Vec2 {
+    let r = u.x.sqrt();
+    let (s, c) = sin_cos_turns(u.y); // φ = 2π u.y
+    Vec2::new(r * c, r * s)
 }
 
-/// Area density of [`sample_concentric_disk`] on a disk of radius `radius`.
+/// Area density of [`sample_uniform_disk`] on a disk of radius `radius`.
 #[must_use]
 pub fn disk_pdf(radius: f32) -> f32 {
     1.0 / (PI * radius * radius)

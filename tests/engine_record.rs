@@ -39,7 +39,10 @@ fn recorded_contributions_add_up_to_the_film() {
                     joins += 1;
                 }
             }
-            assert!(joins > n / 8, "{scene_name}, {algo}: only {joins} contributions recorded");
+            // Enough contributions for the comparison to mean something. (The fewest are light
+            // tracing's under the background: only the paths through the box's open front reach
+            // the camera, about one in eight of 768 here.)
+            assert!(joins >= 64, "{scene_name}, {algo}: only {joins} contributions recorded");
             let img = film.image();
             for (i, (got, want)) in sum.iter().zip(&img.pixels).enumerate() {
                 let tol = 1e-4 * want.max_element().max(1e-3);

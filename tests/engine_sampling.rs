@@ -24,7 +24,7 @@ use cesta::bsdf::{Bsdf, Material, Mode, Model};
 use cesta::light::{Light, Target};
 use cesta::rng::Rng;
 use cesta::sampling::{
-    cos_hemisphere_pdf, disk_pdf, phong_lobe_pdf, sample_concentric_disk, sample_cos_hemisphere,
+    cos_hemisphere_pdf, disk_pdf, phong_lobe_pdf, sample_uniform_disk, sample_cos_hemisphere,
     sample_phong_lobe, sample_uniform_sphere, sample_uniform_triangle, uniform_sphere_pdf, Distribution1D,
 };
 use glam::{DVec3, Vec3};
@@ -518,14 +518,14 @@ fn phong_lobe_exponent_90_matches_pdf() {
     phong_lobe_test(90.0, 6);
 }
 
-/// sample_concentric_disk is uniform over the unit disk's area (disk_pdf), on equal-area (r², φ) cells.
+/// sample_uniform_disk is uniform over the unit disk's area (disk_pdf), on equal-area (r², φ) cells.
 #[test]
-fn concentric_disk_is_uniform_in_area() {
+fn uniform_disk_is_uniform_in_area() {
     let (n_r, n_phi, n) = (10usize, 20usize, 1_000_000usize);
     let mut rng = rng(7);
     let mut observed = vec![0u64; n_r * n_phi];
     for _ in 0..n {
-        let p = sample_concentric_disk(rng.uniform2()).as_dvec2();
+        let p = sample_uniform_disk(rng.uniform2()).as_dvec2();
         let r2 = p.length_squared();
         assert!(r2 <= 1.0 + 1e-6, "point {p} outside the unit disk");
         let mut phi = p.y.atan2(p.x);
@@ -541,7 +541,7 @@ fn concentric_disk_is_uniform_in_area() {
     let pdf = disk_pdf(1.0) as f64;
     let expected = vec![pdf * cell_area * n as f64; n_r * n_phi];
     assert!((pdf * PI - 1.0).abs() < 1e-6, "disk_pdf(1) = {pdf} does not integrate to 1");
-    assert_fit("concentric disk", &pearson(&observed, &expected));
+    assert_fit("uniform disk", &pearson(&observed, &expected));
 }
 
 /// sample_uniform_triangle is uniform in area: equal counts in barycentric cells, by their area inside.
