@@ -63,7 +63,7 @@ impl Film {
     }
 
     /// `f(sum, value)` for every pixel, then the frame cleared for the next iteration: one pass,
-    /// in parallel. (Serial, the adding and clearing took 3–4 % of a path-tracing iteration on two
+    /// in parallel. (As two serial passes they took about 1 % of a path-tracing iteration on two
     /// cores, while the other core waited.)
     fn take(&mut self, frame: &mut Frame, f: impl Fn(&mut DVec3, Vec3) + Sync) {
         use rayon::prelude::*;
