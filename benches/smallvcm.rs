@@ -152,7 +152,7 @@ fn main() {
                         let r = ms / mc * ratio;
                         eprintln!("{:28} {:5}: MSE SmallVCM {ms:.3e} ±{:.0} %, cesta {mc:.3e} ±{:.0} %: MSE × time ratio {r:.2}", SCENES[si].2, algo, 100.0 * se_s / ms, 100.0 * se_c / mc);
                         efficiency.push((si, ai, r));
-                        intervals.push(interval(si, ai, r, (se_s / ms).hypot(se_c / mc)));
+                        intervals.push(interval(si, ai, r, (ms, se_s), (mc, se_c)));
                     }
                 }
             }
@@ -172,8 +172,10 @@ fn main() {
 /// (scene, algorithm, low, high): the 2σ interval of a ratio.
 type Interval = (usize, usize, f64, f64);
 
-/// The 2σ interval of `ratio`, whose relative standard error is `rel` (on its logarithm).
-fn interval(si: usize, ai: usize, ratio: f64, rel: f64) -> Interval {
+/// The 2σ interval of `ratio`, made from SmallVCM's and cesta's (MSE, standard error): its
+/// relative standard error is the two MSEs' combined (the delta method on its logarithm).
+fn interval(si: usize, ai: usize, ratio: f64, (ms, se_s): (f64, f64), (mc, se_c): (f64, f64)) -> Interval {
+    let rel = (se_s / ms).hypot(se_c / mc);
     (si, ai, ratio * (-2.0 * rel).exp(), ratio * (2.0 * rel).exp())
 }
 
@@ -248,8 +250,6 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &Filter) {
                 let ours_img = Image::load(&out.join("cesta.pfm")).unwrap();
                 let Some(((ms, se_s), (mc, se_c))) = reference.errors(&theirs_img, &ours_img, &format!("{seconds} s, {name:26} {algo:5}")) else { continue };
                 let ratio = ms / mc;
-                // The ratio's relative standard error, from the two MSEs' (the delta method on ln).
-                let rel = (se_s / ms).hypot(se_c / mc);
                 eprintln!(
                     "{seconds} s, {name:26} {algo:5}: SmallVCM {wall_s:6.2} s MSE {ms:.3e} ±{:.0} % (mean {:.4}), cesta {wall_c:6.2} s MSE {mc:.3e} ±{:.0} % (mean {:.4}), reference mean {:.4}, its own variance {:.3e} (taken out){}: ratio {ratio:.2}",
                     100.0 * se_s / ms,
@@ -266,7 +266,7 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &Filter) {
                 table.push((si, ai, ratio));
                 let r = ratio * wall_s / wall_c;
                 per_second.push((si, ai, r));
-                intervals.push(interval(si, ai, r, rel));
+                intervals.push(interval(si, ai, r, (ms, se_s), (mc, se_c)));
             }
         }
         println!("\nSmallVCM's MSE over cesta's at {seconds} s each:\n");
