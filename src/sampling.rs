@@ -6,7 +6,7 @@ use glam::{Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
 
 /// Cosine-weighted hemisphere (Malley's method: a uniform point on the disk, lifted to the
-/// hemisphere).
+/// hemisphere: z = √(1 − r²), with r² = u₁ as [`sample_uniform_disk`] makes it).
 #[must_use]
 pub fn sample_cos_hemisphere(u: Vec2) -> Vec3 {
     let d = sample_uniform_disk(u);
