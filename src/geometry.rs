@@ -260,7 +260,14 @@ impl HalfSpaces {
     #[must_use]
     pub fn new(planes: &[(Vec3, f32)]) -> Self {
         let items: Vec<[f32; 4]> = planes.iter().map(|(n, d)| [n.x, n.y, n.z, *d]).collect();
-        HalfSpaces { planes: soa(&items, 0.0).into_iter().map(|b| b.map(Lanes::from)).collect() }
+        let mut packed: Vec<[Lanes; 4]> = soa(&items, 0.0).into_iter().map(|b| b.map(Lanes::from)).collect();
+        // An empty lane's d = −∞ puts every point in front of it, by any margin.
+        if let (Some(last), used @ 1..) = (packed.last_mut(), planes.len() % LANES) {
+            let mut d = last[3].to_array();
+            d[used..].fill(f32::NEG_INFINITY);
+            last[3] = d.into();
+        }
+        HalfSpaces { planes: packed }
     }
 
     #[must_use]
@@ -268,13 +275,34 @@ impl HalfSpaces {
         self.planes.is_empty()
     }
 
-    /// Whether both points lie in every half-space, or outside one by at most `eps`.
+    /// Whether no plane's faces can be met on the segment from `o` along unit `d` to `e`: both ends
+    /// lie in front of every plane by more than `margin` (so all of the segment does), or, for a
+    /// plane whose bit is set in `exact`, `o` lies in front of it and `d` points away from it.
+    ///
+    /// `exact` may name only planes along an axis whose faces lie exactly on them: there the two
+    /// tests are exact (n · o − d is one subtraction, rounded with its sign kept), the ray never
+    /// reaches the plane, and the conservative bound on t of the triangle test rejects its faces
+    /// (pbrt-v3 §3.9.6). The faces of the other planes lie within `margin` less 4 `hull_eps` of
+    /// their plane, which leaves the rounding of the ends and of both distances far behind.
     #[must_use]
     #[inline(always)]
-    pub fn contain_both(&self, a: Vec3, b: Vec3, eps: f32) -> bool {
-        let side = |pl: &[Lanes; 4], p: Vec3| pl[0] * Lanes::splat(p.x) + pl[1] * Lanes::splat(p.y) + pl[2] * Lanes::splat(p.z) - pl[3];
+    pub fn segment_inside(&self, o: Vec3, d: Vec3, e: Vec3, margin: f32, exact: u32) -> bool {
+        let m = Lanes::splat(margin);
+        let dot = |pl: &[Lanes; 4], p: Vec3| pl[0] * Lanes::splat(p.x) + pl[1] * Lanes::splat(p.y) + pl[2] * Lanes::splat(p.z);
+        self.planes.iter().enumerate().all(|(k, pl)| {
+            let (so, se) = (dot(pl, o) - pl[3], dot(pl, e) - pl[3]);
+            let inside = (so.simd_gt(m) & se.simd_gt(m)).to_bitmask();
+            let away = (so.simd_gt(Lanes::ZERO) & dot(pl, d).simd_gt(Lanes::ZERO)).to_bitmask() & exact.checked_shr((LANES * k) as u32).unwrap_or(0);
+            (inside | away) & 0xff == 0xff
+        })
+    }
+
+    /// Whether the point lies in every half-space, or outside one by at most `eps`.
+    #[must_use]
+    #[inline(always)]
+    pub fn contains(&self, p: Vec3, eps: f32) -> bool {
         let lo = Lanes::splat(-eps);
-        self.planes.iter().all(|pl| (side(pl, a).simd_ge(lo) & side(pl, b).simd_ge(lo)).all())
+        self.planes.iter().all(|pl| (pl[0] * Lanes::splat(p.x) + pl[1] * Lanes::splat(p.y) + pl[2] * Lanes::splat(p.z) - pl[3]).simd_ge(lo).all())
     }
 }
 

@@ -101,6 +101,10 @@ pub struct SceneInfo {
     pub hull_faces: usize,
     /// Glass spheres that rays entering them cross without a search (see `EmptyBall`).
     pub empty_balls: usize,
+    /// Every surface point counts as inside the hull: a shadow ray's end on a surface needs no test.
+    pub surfaces_inside: bool,
+    /// Closest hits skip the hull faces where the ray reaches a sphere through the hull's inside.
+    pub spheres_past_hull: bool,
 }
 
 impl SceneInfo {
@@ -167,7 +171,11 @@ impl SceneInfo {
             s += &format!("  ray casting: BVH traversal ({} primitives are tested directly, triangles eight at a time)\n", self.triangles + self.spheres);
             skipped += 1;
             if self.hull_faces > 0 {
-                s += &format!("  shadow rays: the {} hull faces, between two points inside the hull\n", self.hull_faces);
+                let ends = if self.surfaces_inside { " (every point on a surface is)" } else { "" };
+                s += &format!("  shadow rays: the {} hull faces, between two points inside the hull{ends}\n", self.hull_faces);
+            }
+            if self.spheres_past_hull {
+                s += "  rays that reach a sphere through the inside of the hull: the hull faces\n";
             }
         }
         if self.empty_balls > 0 {
@@ -311,6 +319,18 @@ struct Direct {
     /// scene's size (32 ulps of its largest coordinates), above the rounding of points computed
     /// on its surfaces.
     hull_eps: f32,
+    /// Every point computed on a surface of the scene, moved off it by `offset_ray_origin`,
+    /// counts as inside the hull (see [`surfaces_inside`]): a shadow ray's end on a primitive
+    /// (named in its `skip`) needs no test.
+    surfaces_inside: bool,
+    /// For the closest hit of a ray that reaches a sphere first: how far in front of a hull plane
+    /// the ray's two ends must lie for no hull face to be in the way (the faces' largest distance
+    /// from their plane, plus 4 `hull_eps`); 0 where there is no hull or it has more than 32 planes.
+    clear_margin: f32,
+    /// A bit for each hull plane that is one of the axes' and has all its faces exactly on it (a
+    /// box's walls): a ray in front of it that points away can meet none of them (see
+    /// [`HalfSpaces::segment_inside`]).
+    exact_planes: u32,
 }
 
 /// How far from a surface a point computed on it may lie, with room to spare: 2⁻¹⁸ of the scene's
@@ -329,15 +349,19 @@ impl Direct {
         let mut inner = Vec::new();
         let mut spheres = Vec::new();
         let mut planes: Vec<(Vec3, f32)> = Vec::new();
+        // (primitive, plane) of every hull face.
+        let mut faces: Vec<(usize, usize)> = Vec::new();
         for (i, prim) in prims.iter().enumerate() {
             match prim.shape {
                 Shape::Triangle { p } => {
                     triangles.push((i as u32, p));
                     match (prims.len() <= HULL_MAX).then(|| hull_plane(prims, p, hull_eps)).flatten() {
                         Some((n, d)) => {
-                            if !planes.iter().any(|&(m, e)| (m - n).abs().max_element() < 1e-6 && (e - d).abs() <= hull_eps) {
+                            let k = planes.iter().position(|&(m, e)| (m - n).abs().max_element() < 1e-6 && (e - d).abs() <= hull_eps).unwrap_or_else(|| {
                                 planes.push((n, d));
-                            }
+                                planes.len() - 1
+                            });
+                            faces.push((i, k));
                         }
                         None => inner.push((i as u32, p)),
                     }
@@ -345,7 +369,22 @@ impl Direct {
                 Shape::Sphere { .. } => spheres.push(i as u32),
             }
         }
+        // Each plane's faces: their largest distance from it, and whether they all lie on it.
+        let mut apart = vec![0.0f32; planes.len()];
+        let mut exact: Vec<bool> = planes.iter().map(|&(n, _)| n.abs().max_element() == 1.0 && n.abs().min_element() == 0.0 && n.abs().element_sum() == 1.0).collect();
+        for &(i, k) in &faces {
+            let Shape::Triangle { p } = prims[i].shape else { continue };
+            let (n, d) = planes[k];
+            for v in p {
+                apart[k] = apart[k].max((n.dot(v) - d).abs());
+                exact[k] &= n.dot(v) == d;
+            }
+        }
+        let few = !planes.is_empty() && planes.len() <= 32;
         Direct {
+            surfaces_inside: !planes.is_empty() && surfaces_inside(prims, &planes, hull_eps),
+            clear_margin: if few { apart.iter().fold(0.0f32, |a, &b| a.max(b)) + 4.0 * hull_eps } else { 0.0 },
+            exact_planes: if few { exact.iter().enumerate().map(|(k, &x)| u32::from(x) << k).sum() } else { 0 },
             hull_faces: triangles.len() - inner.len(),
             packets: TrianglePacket::pack(&triangles),
             spheres,
@@ -354,6 +393,29 @@ impl Direct {
             hull_eps,
         }
     }
+}
+
+/// Whether every point computed on a primitive, and moved off it by `offset_ray_origin`, lies in
+/// every half-space `n · x ≥ d` of `planes` or outside one by at most `eps`. The primitives lie
+/// outside by at most `outside` (the hull faces were found with a tolerance, and a sphere may rest
+/// on one), and a computed point strays from its primitive by less than 16 ulps of the scene's
+/// largest coordinate: the rounding of the barycentric point, γ₇ of it (pbrt-v3 eq. 3.12), and of a
+/// sphere's point, below γ₇ too (pbrt-v3 §3.9.4), at most √3 times that again along the normal from
+/// the offset, and its bump of one ulp.
+fn surfaces_inside(prims: &[Primitive], planes: &[(Vec3, f32)], eps: f32) -> bool {
+    let bounds = prims.iter().fold(Aabb::EMPTY, |b, p| b.union(p.bounds()));
+    let coord = bounds.min.abs().max(bounds.max.abs()).max_element();
+    let mut outside = 0.0f32;
+    for &(n, d) in planes {
+        for prim in prims {
+            let depth = match prim.shape {
+                Shape::Triangle { p } => p.iter().map(|&v| d - n.dot(v)).fold(f32::NEG_INFINITY, f32::max),
+                Shape::Sphere { centre, radius, .. } => d - (n.dot(centre) - radius),
+            };
+            outside = outside.max(depth);
+        }
+    }
+    outside + 16.0 * f32::EPSILON * coord <= eps
 }
 
 /// The plane `n · x = d` of triangle `p` (unit `n`, the winding's side), if it is not degenerate.
@@ -482,6 +544,8 @@ impl SceneBuilder {
             .collect();
         let direct = if bvh.brute_force { Direct::new(&prims, bound_radius) } else { Direct::default() };
         info.hull_faces = direct.hull_faces;
+        info.surfaces_inside = direct.surfaces_inside;
+        info.spheres_past_hull = direct.clear_margin > 0.0 && !direct.spheres.is_empty();
         let balls = empty_balls(&prims, &self.materials, surface_eps(bound_radius));
         info.empty_balls = balls.len();
         Scene {
@@ -593,9 +657,17 @@ impl Scene {
         let (mut best, mut b0, mut b1, mut b2) = (usize::MAX, 0.0, 0.0, 0.0);
         let mut t_max = ray.t_max;
         let mut sh = None;
-        if !self.direct.packets.is_empty() {
+        // The spheres first: where the way to the nearest one lies inside the hull, no hull face
+        // can be nearer, and only the other triangles are tested. Either way a triangle at the
+        // same distance as the sphere wins, as it did when the triangles were tested first.
+        if let Some((t, i)) = self.nearest_sphere(ray) {
+            (t_max, best) = (t, i);
+        }
+        let d = &self.direct;
+        let packets = if best != usize::MAX && self.hull_clear(ray, t_max) { &d.inner_packets } else { &d.packets };
+        if !packets.is_empty() {
             let s = sh.insert(RayShear::new(ray.d));
-            for pk in &self.direct.packets {
+            for pk in packets {
                 let h = intersect_packet(ray, s, pk, t_max);
                 if let Some((lane, t)) = h.nearest() {
                     t_max = t;
@@ -604,13 +676,46 @@ impl Scene {
                 }
             }
         }
+        (best != usize::MAX).then_some((t_max, best, Vec3A::new(b0, b1, b2)))
+    }
+
+    /// The nearest sphere `ray` hits before `ray.t_max` (the first of equals), without the BVH.
+    #[inline(always)]
+    fn nearest_sphere(&self, ray: &Ray) -> Option<(f32, usize)> {
+        let mut best = None;
+        let mut t_max = ray.t_max;
         for &i in &self.direct.spheres {
-            if let Some((t, _)) = self.hit_primitive(ray, &mut sh, i as usize, t_max) {
+            let Shape::Sphere { centre, radius, .. } = self.prims[i as usize].shape else { continue };
+            if let Some(t) = intersect_sphere(ray, centre, radius, t_max, ray.skips(i)) {
                 t_max = t;
-                best = i as usize;
+                best = Some((t, i as usize));
             }
         }
-        (best != usize::MAX).then_some((t_max, best, Vec3A::new(b0, b1, b2)))
+        best
+    }
+
+    /// Whether the way from `ray.o` to the point `t` along the ray lies inside the hull, so that
+    /// no hull face can be hit before it (see [`HalfSpaces::segment_inside`]).
+    #[inline(always)]
+    fn hull_clear(&self, ray: &Ray, t: f32) -> bool {
+        let d = &self.direct;
+        d.clear_margin > 0.0 && d.hull.segment_inside(ray.o, ray.d, ray.o + ray.d * t, d.clear_margin, d.exact_planes)
+    }
+
+    /// Whether the closest hit of `ray` skips the hull faces: it reaches a sphere first, through
+    /// the inside of the hull (scenes tested without the BVH). For tests and measurements.
+    #[must_use]
+    pub fn skips_hull_faces(&self, ray: &Ray) -> bool {
+        self.bvh.brute_force && self.through_ball(ray).is_none() && self.nearest_sphere(ray).is_some_and(|(t, _)| self.hull_clear(ray, t))
+    }
+
+    /// Switches the hull's two shortcuts off or back on, for tests and measurements: shadow rays
+    /// that take an end on a surface to be inside the hull, and closest hits that skip the hull
+    /// faces on the way to a sphere.
+    pub fn set_hull_shortcuts(&mut self, on: bool) {
+        let fresh = Direct::new(&self.prims, self.bound_radius);
+        self.direct.surfaces_inside = on && fresh.surfaces_inside;
+        self.direct.clear_margin = if on { fresh.clear_margin } else { 0.0 };
     }
 
     /// The distance at which `ray` hits primitive `i` before `t_max`, if it does, with the
@@ -670,9 +775,11 @@ impl Scene {
         count_ray();
         let mut sh = None;
         if self.bvh.brute_force {
-            // Between two points inside the hull no hull face can be in the way.
+            // Between two points inside the hull no hull face can be in the way. An end on a
+            // primitive (named in `skip`) is inside where every surface is.
             let d = &self.direct;
-            let inside = ray.t_max.is_finite() && !d.hull.is_empty() && d.hull.contain_both(ray.o, ray.o + ray.d * ray.t_max, d.hull_eps);
+            let inside = |p: Vec3, on: u32| (d.surfaces_inside && on != NO_PRIM) || d.hull.contains(p, d.hull_eps);
+            let inside = ray.t_max.is_finite() && !d.hull.is_empty() && inside(ray.o, ray.skip[0]) && inside(ray.o + ray.d * ray.t_max, ray.skip[1]);
             let packets = if inside { &d.inner_packets } else { &d.packets };
             return d.spheres.iter().any(|&i| self.hit_primitive(ray, &mut sh, i as usize, ray.t_max).is_some())
                 || packets.iter().any(|pk| intersect_packet(ray, sh.get_or_insert_with(|| RayShear::new(ray.d)), pk, ray.t_max).hits != 0);
@@ -698,7 +805,8 @@ impl Scene {
     }
 
     /// Whether the open segment between two points is free of geometry (ignoring the primitives in
-    /// `skip`, which the endpoints lie on).
+    /// `skip`, which the endpoints lie on: points computed on them, as `Intersection::p`, moved
+    /// off them by `offset_ray_origin` or not; `NO_PRIM` for an end on none).
     #[must_use]
     pub fn segment_clear(&self, a: Vec3, b: Vec3, skip: [u32; 2]) -> bool {
         let v = b - a;

@@ -208,3 +208,78 @@ fn empty_balls_are_capped() {
     let scene = cesta::load::load_str(&text, &path).unwrap();
     assert_eq!(scene.info.empty_balls, 8, "12 glass spheres, all apart");
 }
+
+/// The hull's two shortcuts (`cesta info` lists them) leave every answer unchanged, to the bit:
+/// the closest hit of a ray that reaches a sphere through the inside of the box, found without
+/// testing the walls, and shadow rays between surface points, whose ends are not tested for being
+/// inside the box. The rays are those a renderer casts (from the camera, and bounces off every
+/// surface) and, as many again, rays from the walls just above the floor to the spheres' lowest
+/// points, where they rest on the floor: there a ray meets the sphere and the floor within the
+/// rounding error, and the walls must be tested.
+#[test]
+fn hull_shortcuts_find_the_searched_hits() {
+    use cesta::sampling::sample_cos_hemisphere;
+    for file in ["cornell-large-glass-point.toml", "cornell-small-spheres-point.toml", "cornell-large-mirror-ceiling.toml"] {
+        let mut scene = shipped(file, Some((64, 64)));
+        let info = cesta::app::cli::info_text(std::path::Path::new(file), &scene);
+        assert!(info.contains("(every point on a surface is)") && info.contains("reach a sphere through the inside of the hull"), "{file}: {info}");
+        let bottoms: Vec<Vec3> = scene
+            .primitives()
+            .iter()
+            .filter_map(|p| match p.shape {
+                cesta::scene::Shape::Sphere { centre, radius, .. } => Some(centre - Vec3::Z * radius),
+                _ => None,
+            })
+            .collect();
+        let mut rng = Rng::new(3, 7);
+        let mut rays: Vec<Ray> = (0..64 * 64).map(|i| scene.camera.ray(glam::Vec2::new((i % 64) as f32, (i / 64) as f32) + rng.uniform2())).collect();
+        let mut points = Vec::new();
+        for k in 0..30_000 {
+            let Some(h) = scene.intersect(&rays[k % rays.len()]) else { continue };
+            let n = h.facing_normal();
+            let d = cesta::math::Frame::new(n).to_world(sample_cos_hemisphere(rng.uniform2()));
+            if d.dot(n) > 0.0 {
+                rays.push(h.spawn(d));
+                points.push(h);
+            }
+        }
+        // From outside the box (most of them behind a wall) to the spheres.
+        for k in 0..4_000 {
+            let b = bottoms[k % bottoms.len()] + Vec3::Z * 0.3;
+            let o = b + sample_uniform_sphere(rng.uniform2()) * 3.0;
+            rays.push(Ray::new(o, (b - o).normalize()));
+        }
+        let mut aimed = 0;
+        for k in 0..20_000 {
+            // A wall point up to a thousandth above the floor, seen from a sphere's lowest point,
+            // and from it a ray back to within a hundredth of that point, up to 10⁻⁴ above it.
+            let b = bottoms[k % bottoms.len()];
+            let (phi, up) = (std::f32::consts::TAU * rng.uniform(), 1e-3 * rng.uniform());
+            let Some(w) = scene.intersect(&Ray::new(b + Vec3::Z * 1e-4, Vec3::new(phi.cos(), phi.sin(), up).normalize())) else { continue };
+            let target = b + (rng.uniform2() - 0.5).extend(0.0) * if k % 2 == 0 { 2e-2 } else { 1e-3 } + Vec3::Z * 1e-6 * rng.uniform();
+            let d = (target - w.p).normalize();
+            if w.prim as usize != scene.primitives().len() && d.dot(w.facing_normal()) > 0.0 {
+                aimed += 1;
+                rays.push(w.spawn(d));
+            }
+        }
+        let segments: Vec<_> = points.iter().zip(points.iter().rev()).map(|(a, b)| (a.p, b.p, [a.prim, b.prim])).collect();
+        let cast = |scene: &Scene| -> (Vec<_>, Vec<bool>) {
+            let hits = rays.iter().map(|r| scene.intersect(r).map(|h| (h.prim, h.t.to_bits(), h.p.to_array().map(f32::to_bits)))).collect();
+            let clear = segments.iter().map(|&(a, b, skip)| scene.segment_clear(a, b, skip)).collect();
+            (hits, clear)
+        };
+        let skipped = rays.iter().filter(|r| scene.skips_hull_faces(r)).count();
+        let near_floor = rays.iter().filter(|r| scene.intersect(r).is_some_and(|h| bottoms.iter().any(|b| (h.p - *b).length() < 1e-2))).count();
+        let (hits, clear) = cast(&scene);
+        scene.set_hull_shortcuts(false);
+        assert!(rays.iter().all(|r| !scene.skips_hull_faces(r)));
+        let (searched, tested) = cast(&scene);
+        let differ = hits.iter().zip(&searched).filter(|(a, b)| a != b).count();
+        assert_eq!(differ, 0, "{file}: closest hits that differ from the search's");
+        assert_eq!(clear, tested, "{file}: shadow rays");
+        assert!(clear.iter().any(|c| *c) && clear.iter().any(|c| !*c), "{file}: both kinds of shadow ray");
+        assert!(skipped * 10 > rays.len(), "{file}: rays that skip the walls: {skipped} of {}", rays.len());
+        assert!(aimed > 10_000 && near_floor > 1_000, "{file}: rays that end where a sphere rests on the floor: {near_floor} of {aimed}");
+    }
+}
