@@ -713,9 +713,12 @@ impl Scene {
     /// that take an end on a surface to be inside the hull, and closest hits that skip the hull
     /// faces on the way to a sphere.
     pub fn set_hull_shortcuts(&mut self, on: bool) {
-        let fresh = Direct::new(&self.prims, self.bound_radius);
-        self.direct.surfaces_inside = on && fresh.surfaces_inside;
-        self.direct.clear_margin = if on { fresh.clear_margin } else { 0.0 };
+        if !on {
+            self.direct.surfaces_inside = false;
+            self.direct.clear_margin = 0.0;
+        } else if self.bvh.brute_force {
+            self.direct = Direct::new(&self.prims, self.bound_radius);
+        }
     }
 
     /// The distance at which `ray` hits primitive `i` before `t_max`, if it does, with the
@@ -778,8 +781,8 @@ impl Scene {
             // Between two points inside the hull no hull face can be in the way. An end on a
             // primitive (named in `skip`) is inside where every surface is.
             let d = &self.direct;
-            let inside = |p: Vec3, on: u32| (d.surfaces_inside && on != NO_PRIM) || d.hull.contains(p, d.hull_eps);
-            let inside = ray.t_max.is_finite() && !d.hull.is_empty() && inside(ray.o, ray.skip[0]) && inside(ray.o + ray.d * ray.t_max, ray.skip[1]);
+            let in_hull = |p: Vec3, on: u32| (d.surfaces_inside && on != NO_PRIM) || d.hull.contains(p, d.hull_eps);
+            let inside = ray.t_max.is_finite() && !d.hull.is_empty() && in_hull(ray.o, ray.skip[0]) && in_hull(ray.o + ray.d * ray.t_max, ray.skip[1]);
             let packets = if inside { &d.inner_packets } else { &d.packets };
             return d.spheres.iter().any(|&i| self.hit_primitive(ray, &mut sh, i as usize, ray.t_max).is_some())
                 || packets.iter().any(|pk| intersect_packet(ray, sh.get_or_insert_with(|| RayShear::new(ray.d)), pk, ray.t_max).hits != 0);
