@@ -213,9 +213,9 @@ fn empty_balls_are_capped() {
 /// the closest hit of a ray that reaches a sphere through the inside of the box, found without
 /// testing the walls, and shadow rays between surface points, whose ends are not tested for being
 /// inside the box. The rays are those a renderer casts (from the camera, and bounces off every
-/// surface) and, as many again, rays from the walls just above the floor to the spheres' lowest
-/// points, where they rest on the floor: there a ray meets the sphere and the floor within the
-/// rounding error, and the walls must be tested.
+/// surface), rays from outside the box, and rays from the walls just above the floor to the
+/// spheres' lowest points, where they rest on the floor: there a ray meets the sphere and the
+/// floor within the rounding error, and the walls must be tested.
 #[test]
 fn hull_shortcuts_find_the_searched_hits() {
     use cesta::sampling::sample_cos_hemisphere;
@@ -243,6 +243,7 @@ fn hull_shortcuts_find_the_searched_hits() {
                 points.push(h);
             }
         }
+        let rendered = rays.len();
         // From outside the box (most of them behind a wall) to the spheres.
         for k in 0..4_000 {
             let b = bottoms[k % bottoms.len()] + Vec3::Z * 0.3;
@@ -251,14 +252,17 @@ fn hull_shortcuts_find_the_searched_hits() {
         }
         let mut aimed = 0;
         for k in 0..20_000 {
-            // A wall point up to a thousandth above the floor, seen from a sphere's lowest point,
-            // and from it a ray back to within a hundredth of that point, up to 10⁻⁴ above it.
+            // A wall point a little above the floor, found from beside a sphere's lowest point,
+            // and from it a ray back to within a hundredth (every other ray: half a thousandth)
+            // of that point, up to 10⁻⁶ above it.
             let b = bottoms[k % bottoms.len()];
             let (phi, up) = (std::f32::consts::TAU * rng.uniform(), 1e-3 * rng.uniform());
-            let Some(w) = scene.intersect(&Ray::new(b + Vec3::Z * 1e-4, Vec3::new(phi.cos(), phi.sin(), up).normalize())) else { continue };
+            let out = Vec3::new(phi.cos(), phi.sin(), 0.0);
+            let Some(w) = scene.intersect(&Ray::new(b + out * 0.05 + Vec3::Z * 1e-4, (out + Vec3::Z * up).normalize())) else { continue };
             let target = b + (rng.uniform2() - 0.5).extend(0.0) * if k % 2 == 0 { 2e-2 } else { 1e-3 } + Vec3::Z * 1e-6 * rng.uniform();
             let d = (target - w.p).normalize();
-            if w.prim as usize != scene.primitives().len() && d.dot(w.facing_normal()) > 0.0 {
+            let on_wall = matches!(scene.primitives()[w.prim as usize].shape, cesta::scene::Shape::Triangle { .. });
+            if on_wall && d.dot(w.facing_normal()) > 0.0 {
                 aimed += 1;
                 rays.push(w.spawn(d));
             }
@@ -269,7 +273,7 @@ fn hull_shortcuts_find_the_searched_hits() {
             let clear = segments.iter().map(|&(a, b, skip)| scene.segment_clear(a, b, skip)).collect();
             (hits, clear)
         };
-        let skipped = rays.iter().filter(|r| scene.skips_hull_faces(r)).count();
+        let skipped = rays[..rendered].iter().filter(|r| scene.skips_hull_faces(r)).count();
         let near_floor = rays.iter().filter(|r| scene.intersect(r).is_some_and(|h| bottoms.iter().any(|b| (h.p - *b).length() < 1e-2))).count();
         let (hits, clear) = cast(&scene);
         scene.set_hull_shortcuts(false);
@@ -279,7 +283,7 @@ fn hull_shortcuts_find_the_searched_hits() {
         assert_eq!(differ, 0, "{file}: closest hits that differ from the search's");
         assert_eq!(clear, tested, "{file}: shadow rays");
         assert!(clear.iter().any(|c| *c) && clear.iter().any(|c| !*c), "{file}: both kinds of shadow ray");
-        assert!(skipped * 10 > rays.len(), "{file}: rays that skip the walls: {skipped} of {}", rays.len());
+        assert!(skipped * 10 > rendered, "{file}: a renderer's rays that skip the walls: {skipped} of {rendered}");
         assert!(aimed > 10_000 && near_floor > 1_000, "{file}: rays that end where a sphere rests on the floor: {near_floor} of {aimed}");
     }
 }
