@@ -288,11 +288,10 @@ impl HalfSpaces {
     #[inline(always)]
     pub fn segment_inside(&self, o: Vec3, d: Vec3, e: Vec3, margin: f32, exact: u32) -> bool {
         let m = Lanes::splat(margin);
-        let dot = |pl: &[Lanes; 4], p: Vec3| pl[0] * Lanes::splat(p.x) + pl[1] * Lanes::splat(p.y) + pl[2] * Lanes::splat(p.z);
         self.planes.iter().enumerate().all(|(k, pl)| {
-            let (so, se) = (dot(pl, o) - pl[3], dot(pl, e) - pl[3]);
+            let (so, se) = (normal_dot(pl, o) - pl[3], normal_dot(pl, e) - pl[3]);
             let inside = (so.simd_gt(m) & se.simd_gt(m)).to_bitmask();
-            let away = (so.simd_gt(Lanes::ZERO) & dot(pl, d).simd_gt(Lanes::ZERO)).to_bitmask() & exact.checked_shr((LANES * k) as u32).unwrap_or(0);
+            let away = (so.simd_gt(Lanes::ZERO) & normal_dot(pl, d).simd_gt(Lanes::ZERO)).to_bitmask() & exact.checked_shr((LANES * k) as u32).unwrap_or(0);
             (inside | away) & 0xff == 0xff
         })
     }
@@ -302,8 +301,14 @@ impl HalfSpaces {
     #[inline(always)]
     pub fn contains(&self, p: Vec3, eps: f32) -> bool {
         let lo = Lanes::splat(-eps);
-        self.planes.iter().all(|pl| (pl[0] * Lanes::splat(p.x) + pl[1] * Lanes::splat(p.y) + pl[2] * Lanes::splat(p.z) - pl[3]).simd_ge(lo).all())
+        self.planes.iter().all(|pl| (normal_dot(pl, p) - pl[3]).simd_ge(lo).all())
     }
+}
+
+/// n · v for each plane of a packet of [`HalfSpaces`].
+#[inline(always)]
+fn normal_dot(pl: &[Lanes; 4], v: Vec3) -> Lanes {
+    pl[0] * Lanes::splat(v.x) + pl[1] * Lanes::splat(v.y) + pl[2] * Lanes::splat(v.z)
 }
 
 /// `intersect_triangle` for every lane of a packet at once: the lanes hit before `t_max`, their

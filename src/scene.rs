@@ -369,21 +369,22 @@ impl Direct {
                 Shape::Sphere { .. } => spheres.push(i as u32),
             }
         }
-        // Each plane's faces: their largest distance from it, and whether they all lie on it.
-        let mut apart = vec![0.0f32; planes.len()];
-        let mut exact: Vec<bool> = planes.iter().map(|&(n, _)| n.abs().max_element() == 1.0 && n.abs().min_element() == 0.0 && n.abs().element_sum() == 1.0).collect();
+        // The faces' largest distance from their plane, and which planes (along an axis: one
+        // component ±1, the others 0) have all their faces exactly on them.
+        let mut apart = 0.0f32;
+        let mut exact: Vec<bool> = planes.iter().map(|&(n, _)| n.abs().max_element() == 1.0 && n.abs().element_sum() == 1.0).collect();
         for &(i, k) in &faces {
             let Shape::Triangle { p } = prims[i].shape else { continue };
             let (n, d) = planes[k];
             for v in p {
-                apart[k] = apart[k].max((n.dot(v) - d).abs());
+                apart = apart.max((n.dot(v) - d).abs());
                 exact[k] &= n.dot(v) == d;
             }
         }
         let few = !planes.is_empty() && planes.len() <= 32;
         Direct {
             surfaces_inside: !planes.is_empty() && surfaces_inside(prims, &planes, hull_eps),
-            clear_margin: if few { apart.iter().fold(0.0f32, |a, &b| a.max(b)) + 4.0 * hull_eps } else { 0.0 },
+            clear_margin: if few { apart + 4.0 * hull_eps } else { 0.0 },
             exact_planes: if few { exact.iter().enumerate().map(|(k, &x)| u32::from(x) << k).sum() } else { 0 },
             hull_faces: triangles.len() - inner.len(),
             packets: TrianglePacket::pack(&triangles),
@@ -685,6 +686,7 @@ impl Scene {
         let mut best = None;
         let mut t_max = ray.t_max;
         for &i in &self.direct.spheres {
+            // The sphere arm of `hit_primitive`, without its match (`spheres` holds only spheres).
             let Shape::Sphere { centre, radius, .. } = self.prims[i as usize].shape else { continue };
             if let Some(t) = intersect_sphere(ray, centre, radius, t_max, ray.skips(i)) {
                 t_max = t;
