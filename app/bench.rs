@@ -135,6 +135,33 @@ pub fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
     std::env::var(name).ok().and_then(|s| s.parse().ok()).unwrap_or(default)
 }
 
+/// The machine a benchmark ran on, for the top of its output: the processor's name, family and
+/// model (two machines of one kind may have different processors, and the speed ratios against
+/// SmallVCM move with them), its threads, and whether it has AVX-512 (which `-march=native` hands
+/// to both programs' compilers).
+#[must_use]
+pub fn machine() -> String {
+    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    describe_cpu(&std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default(), threads)
+}
+
+/// [`machine`] from the text of `/proc/cpuinfo` (its first processor's fields).
+fn describe_cpu(cpuinfo: &str, threads: usize) -> String {
+    let field = |name: &str| {
+        cpuinfo.lines().find_map(|l| {
+            let (k, v) = l.split_once(':')?;
+            (k.trim() == name).then(|| v.trim().to_string())
+        })
+    };
+    let name = field("model name").unwrap_or_else(|| "unknown processor".into());
+    let family = match (field("cpu family"), field("model")) {
+        (Some(f), Some(m)) => format!(" (family {f}, model {m})"),
+        _ => String::new(),
+    };
+    let avx512 = field("flags").is_some_and(|f| f.split_whitespace().any(|x| x == "avx512f"));
+    format!("{name}{family}, {threads} threads, {} AVX-512", if avx512 { "with" } else { "without" })
+}
+
 /// Heap memory in use now, in MB (`None` unless [`CountingAllocator`] is the global allocator).
 #[must_use]
 pub fn heap_mb() -> Option<f64> {
@@ -364,4 +391,18 @@ pub fn efficiency_figure(log2_ratio: &[f32], width: u32, height: u32, name_a: &s
 pub fn mean(img: &Image) -> Vec3 {
     let s = img.pixels.iter().fold(glam::DVec3::ZERO, |a, p| a + p.as_dvec3());
     (s / img.pixels.len().max(1) as f64).as_vec3()
+}
+
+#[cfg(test)]
+mod machine_tests {
+    use super::describe_cpu;
+
+    #[test]
+    fn the_processor_is_named_from_cpuinfo() {
+        let zen5 = "processor\t: 0\nvendor_id\t: AuthenticAMD\ncpu family\t: 26\nmodel\t\t: 2\nmodel name\t: AMD EPYC\nflags\t\t: fpu avx2 avx512f avx512bw\n\nprocessor\t: 1\nmodel name\t: other\n";
+        assert_eq!(describe_cpu(zen5, 2), "AMD EPYC (family 26, model 2), 2 threads, with AVX-512");
+        let old = "model name\t: Intel(R) Xeon(R) CPU @ 2.20GHz\ncpu family\t: 6\nmodel\t\t: 79\nflags\t\t: fpu avx2 avx512fx\n";
+        assert_eq!(describe_cpu(old, 4), "Intel(R) Xeon(R) CPU @ 2.20GHz (family 6, model 79), 4 threads, without AVX-512");
+        assert_eq!(describe_cpu("", 1), "unknown processor, 1 threads, without AVX-512");
+    }
 }

@@ -20,6 +20,7 @@ use std::time::Instant;
 
 fn main() {
     cesta::app::bench::tune_allocator();
+    println!("machine: {}", cesta::app::bench::machine());
     let sizes: Vec<u64> = {
         let args: Vec<u64> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
         if args.is_empty() { vec![100_000, 1_000_000, 10_000_000] } else { args }

@@ -83,6 +83,7 @@ fn median(v: &[f64]) -> f64 {
 
 fn main() {
     cesta::app::bench::tune_allocator();
+    println!("machine: {}", cesta::app::bench::machine());
     let filter: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with('-')).collect();
     let seconds: f64 = cesta::app::bench::env_or("CESTA_BENCH_SECONDS", 4.0);
     let rounds: usize = cesta::app::bench::env_or("CESTA_BENCH_ROUNDS", 3usize).max(1);

@@ -4,6 +4,8 @@
 //! and each one's time is the minimum of its runs; the ratio printed is SmallVCM's time over
 //! cesta's (above 1: cesta is faster). Run under the same conditions, at the same moment, the
 //! ratio is what this machine's ±15 % drift cannot move much; absolute figures are not compared.
+//! The first line names the processor: machines of one kind may differ in it, and the ratios
+//! move with it (the book's benchmark page has a run on each).
 //!
 //! Run: `SMALLVCM=/path/to/smallvcm cargo bench --bench smallvcm` (all 30 pairs), or with
 //! algorithm names to filter: `… --bench smallvcm -- pt vcm`, and any other word keeps the scenes
@@ -105,6 +107,7 @@ fn main() {
         return;
     };
     let filter = Filter::from_args();
+    println!("machine: {}", cesta::app::bench::machine());
     if let Ok(times) = std::env::var("CESTA_EQUAL_TIME") {
         let times: Vec<f64> = times.split(',').map(|t| t.trim().parse().expect("CESTA_EQUAL_TIME: seconds, e.g. 10,60")).collect();
         equal_time(&smallvcm, &times, &filter);
