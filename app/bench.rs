@@ -159,7 +159,8 @@ fn describe_cpu(cpuinfo: &str, threads: usize) -> String {
         _ => String::new(),
     };
     let avx512 = field("flags").is_some_and(|f| f.split_whitespace().any(|x| x == "avx512f"));
-    format!("{name}{family}, {threads} threads, {} AVX-512", if avx512 { "with" } else { "without" })
+    let threads = if threads == 1 { "1 thread".to_string() } else { format!("{threads} threads") };
+    format!("{name}{family}, {threads}, {} AVX-512", if avx512 { "with" } else { "without" })
 }
 
 /// Heap memory in use now, in MB (`None` unless [`CountingAllocator`] is the global allocator).
@@ -403,6 +404,6 @@ mod machine_tests {
         assert_eq!(describe_cpu(zen5, 2), "AMD EPYC (family 26, model 2), 2 threads, with AVX-512");
         let old = "model name\t: Intel(R) Xeon(R) CPU @ 2.20GHz\ncpu family\t: 6\nmodel\t\t: 79\nflags\t\t: fpu avx2 avx512fx\n";
         assert_eq!(describe_cpu(old, 4), "Intel(R) Xeon(R) CPU @ 2.20GHz (family 6, model 79), 4 threads, without AVX-512");
-        assert_eq!(describe_cpu("", 1), "unknown processor, 1 threads, without AVX-512");
+        assert_eq!(describe_cpu("", 1), "unknown processor, 1 thread, without AVX-512");
     }
 }

@@ -5,7 +5,7 @@
 //! cesta's (above 1: cesta is faster). Run under the same conditions, at the same moment, the
 //! ratio is what this machine's ±15 % drift cannot move much; absolute figures are not compared.
 //! The first line names the processor: machines of one kind may differ in it, and the ratios
-//! move with it (the book's benchmark page has a run on each).
+//! move with it (see the book's benchmark page, 2026-12-24).
 //!
 //! Run: `SMALLVCM=/path/to/smallvcm cargo bench --bench smallvcm` (all 30 pairs), or with
 //! algorithm names to filter: `… --bench smallvcm -- pt vcm`, and any other word keeps the scenes
