@@ -14,7 +14,7 @@
 use crate::film::{compare, write_atomically, Image};
 use crate::render::{render_observed_with_threads, AlgorithmEntry, Settings, Stop};
 use crate::scene::{Scene, SceneInfo};
-use glam::Vec3;
+use glam::Vec3A;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -389,9 +389,9 @@ pub fn efficiency_figure(log2_ratio: &[f32], width: u32, height: u32, name_a: &s
 
 /// Per-channel mean of an image (for the CSV's sanity column).
 #[must_use]
-pub fn mean(img: &Image) -> Vec3 {
+pub fn mean(img: &Image) -> Vec3A {
     let s = img.pixels.iter().fold(glam::DVec3::ZERO, |a, p| a + p.as_dvec3());
-    (s / img.pixels.len().max(1) as f64).as_vec3()
+    (s / img.pixels.len().max(1) as f64).as_vec3a()
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@
 
 use crate::film::Image;
 use font8x8::{UnicodeFonts, BASIC_FONTS};
-use glam::Vec3;
+use glam::Vec3A;
 
 /// A linear image being composed.
 pub struct Canvas {
@@ -28,12 +28,12 @@ pub fn check_figure(width: u64, height: u64) -> Result<(), String> {
 impl Canvas {
     /// A canvas filled with `background`.
     #[must_use]
-    pub fn new(width: u32, height: u32, background: Vec3) -> Self {
+    pub fn new(width: u32, height: u32, background: Vec3A) -> Self {
         Canvas { image: Image { width, height, pixels: vec![background; (width * height) as usize] } }
     }
 
     /// Fills a rectangle (clipped to the canvas).
-    pub fn fill(&mut self, x: u32, y: u32, w: u32, h: u32, colour: Vec3) {
+    pub fn fill(&mut self, x: u32, y: u32, w: u32, h: u32, colour: Vec3A) {
         let (iw, ih) = (self.image.width, self.image.height);
         for yy in y.min(ih)..(y + h).min(ih) {
             for xx in x.min(iw)..(x + w).min(iw) {
@@ -58,7 +58,7 @@ impl Canvas {
     /// dark box so it reads on any tile. Characters outside basic Latin are drawn as `?`.
     pub fn label(&mut self, x: u32, y: u32, text: &str, size: u32) {
         let n = text.chars().count() as u32;
-        self.fill(x, y, n * 8 * size + 2 * size, 10 * size, Vec3::splat(0.0));
+        self.fill(x, y, n * 8 * size + 2 * size, 10 * size, Vec3A::splat(0.0));
         for (i, c) in text.chars().enumerate() {
             let glyph = BASIC_FONTS.get(c).or_else(|| BASIC_FONTS.get('?')).unwrap_or([0; 8]);
             for (row, bits) in glyph.iter().enumerate() {
@@ -66,7 +66,7 @@ impl Canvas {
                     if bits & (1 << col) != 0 {
                         let gx = x + size + (i as u32 * 8 + col) * size;
                         let gy = y + size + row as u32 * size;
-                        self.fill(gx, gy, size, size, Vec3::ONE);
+                        self.fill(gx, gy, size, size, Vec3A::ONE);
                     }
                 }
             }

@@ -14,11 +14,12 @@
 
 use crate::film::Image;
 use crate::load::load_str;
+use crate::math::unit;
 use crate::options::Options;
 use crate::render::{render_with_threads, AlgorithmEntry, Settings, Stop};
 use crate::sampling::{sample_cos_hemisphere, sample_uniform_disk, sample_phong_lobe, sample_uniform_sphere, sample_uniform_triangle, cos_hemisphere_pdf, phong_lobe_pdf};
 use crate::scene::Scene;
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3A};
 use std::path::Path;
 
 /// One case's verdict.
@@ -107,7 +108,7 @@ fn run(scene: &Scene, entry: &AlgorithmEntry, spp: u32, seed: u64, options: Opti
         Err(e) => {
             eprintln!("stress: {}: {e}", entry.name);
             let (w, h) = (scene.camera.width, scene.camera.height);
-            return (Image { width: w, height: h, pixels: vec![glam::Vec3::NAN; (w * h) as usize] }, 1.0);
+            return (Image { width: w, height: h, pixels: vec![glam::Vec3A::NAN; (w * h) as usize] }, 1.0);
         }
     };
     let (film, stats) = render_with_threads(scene, a.as_ref(), &settings, Stop::Iterations(spp), 0, false, None);
@@ -409,7 +410,7 @@ pub fn sampling_cases() -> Vec<Outcome> {
         for &b in &edge {
             let u = Vec2::new(a, b);
             n += 1;
-            let unit = |v: Vec3| v.is_finite() && (v.length() - 1.0).abs() < 1e-4;
+            let unit = |v: Vec3A| v.is_finite() && (v.length() - 1.0).abs() < 1e-4;
             let h = sample_cos_hemisphere(u);
             if !unit(h) || !(h.z >= 0.0) || !cos_hemisphere_pdf(h.z).is_finite() {
                 bad.push(format!("cosine hemisphere at {u}: {h}"));
@@ -455,14 +456,14 @@ pub fn grazing_cases() -> Vec<Outcome> {
                 continue;
             }
         };
-        let centre = Vec3::new(offset[0] as f32, offset[1] as f32, offset[2] as f32);
+        let centre = Vec3A::new(offset[0] as f32, offset[1] as f32, offset[2] as f32);
         let half = s as f32;
         let mut rng = Rng::new(17, 3);
         let (mut misses, n) = (0u32, 40_000u32);
         for i in 0..n {
             let (o, d) = if i % 2 == 0 {
                 // Anywhere inside, any direction.
-                let o = centre + (Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 1.98 - 0.99) * half;
+                let o = centre + (Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) * 1.98 - 0.99) * half;
                 (o, sample_uniform_sphere(rng.uniform2()))
             } else {
                 // Just inside a wall, within 1e-3 rad of its plane: 1e-5 of the half-size in, or
@@ -470,19 +471,19 @@ pub fn grazing_cases() -> Vec<Outcome> {
                 // so that the origin is inside the room as a float.
                 let axis = (rng.uniform() * 3.0) as usize % 3;
                 let side = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
-                let mut p = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 1.98 - 0.99;
+                let mut p = Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) * 1.98 - 0.99;
                 let inset = (1e-5 * half).max((centre.abs().max_element() + half) * 4.0 * f32::EPSILON);
                 p[axis] = side * (1.0 - inset / half);
                 let phi = rng.uniform() * std::f32::consts::TAU;
-                let mut d = Vec3::new(phi.cos(), phi.sin(), 0.0);
+                let mut d = Vec3A::new(phi.cos(), phi.sin(), 0.0);
                 // Rotate the in-plane direction into the wall's plane and tilt it by up to 1e-3.
                 d = match axis {
-                    0 => Vec3::new(0.0, d.x, d.y),
-                    1 => Vec3::new(d.x, 0.0, d.y),
+                    0 => Vec3A::new(0.0, d.x, d.y),
+                    1 => Vec3A::new(d.x, 0.0, d.y),
                     _ => d,
                 };
                 d[axis] = (rng.uniform() * 2.0 - 1.0) * 1e-3;
-                (centre + p * half, d.normalize())
+                (centre + p * half, unit(d))
             };
             if sc.intersect(&Ray::new(o, d)).is_none() {
                 misses += 1;

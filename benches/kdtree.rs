@@ -39,8 +39,8 @@ fn main() {
         let kd_build = t.elapsed().as_secs_f64();
         // Queries: at photon positions, jittered by a little.
         let mut rng = Rng::new(9, 9);
-        let queries: Vec<glam::Vec3> = (0..100_000)
-            .map(|_| photons[(rng.uniform() * photons.len() as f32) as usize % photons.len()].position() + (glam::Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 0.5) * 0.01)
+        let queries: Vec<glam::Vec3A> = (0..100_000)
+            .map(|_| photons[(rng.uniform() * photons.len() as f32) as usize % photons.len()].position() + (glam::Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) - 0.5) * 0.01)
             .collect();
         let mut out = Vec::new();
         let t = Instant::now();
@@ -95,7 +95,7 @@ fn against_kiddo(scene: &cesta::scene::Scene) {
     let theirs: ImmutableKdTree<f32, 3> = ImmutableKdTree::new_from_slice(&points);
     // The query points: where the camera rays of a 256² render first hit the scene.
     let cam = scene.camera.with_resolution(256, 256);
-    let queries: Vec<glam::Vec3> = (0..256 * 256)
+    let queries: Vec<glam::Vec3A> = (0..256 * 256)
         .filter_map(|i| scene.intersect(&cam.ray(glam::Vec2::new((i % 256) as f32 + 0.5, (i / 256) as f32 + 0.5))).map(|h| h.p))
         .collect();
     let r = 0.1 * scene.bound_radius;

@@ -79,4 +79,4 @@ fn main() {
     }
 }
 
-type Vec3Pair = (glam::Vec3, glam::Vec3);
+type Vec3Pair = (glam::Vec3A, glam::Vec3A);

@@ -392,5 +392,5 @@ fn directly_seen_lights(cesta: &Path, scene: &Path, dir: &Path) -> Vec<bool> {
 fn read_hdr(path: &Path) -> Image {
     let img = image::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).to_rgb32f();
     let (width, height) = img.dimensions();
-    Image { width, height, pixels: img.pixels().map(|p| glam::Vec3::new(p[0], p[1], p[2])).collect() }
+    Image { width, height, pixels: img.pixels().map(|p| glam::Vec3A::new(p[0], p[1], p[2])).collect() }
 }

@@ -4,7 +4,7 @@
 //! gives a hint, `… render SCENE --algo lt --student ch02-splat` renders with your code, and
 //! `… exercises reset ch02-splat` puts this stub back.
 
-use glam::Vec3;
+use glam::Vec3A;
 
 /// What one vertex of a light path adds to the pixel it projects to (the (s, 1) technique):
 /// `beta` is the light path's throughput up to the vertex (its flux), `f_cos` the BSDF toward
@@ -14,6 +14,6 @@ use glam::Vec3;
 ///
 /// The lecture's formula: ΔI = β · f_r |cos θ_x| · W_e / (‖x − c‖² · N) (the connection to the camera of Veach 1997, §10.2, with G's camera cosine in W_e)
 #[allow(unused_variables)]
-pub fn splat(beta: Vec3, f_cos: Vec3, importance: f32, distance: f32, paths: f32) -> Vec3 {
+pub fn splat(beta: Vec3A, f_cos: Vec3A, importance: f32, distance: f32, paths: f32) -> Vec3A {
     todo!("exercise ch02-splat: write this function")
 }

@@ -4,7 +4,7 @@
 //! gives a hint, `… render SCENE --algo bdpt --student ch03-connection` renders with your code, and
 //! `… exercises reset ch03-connection` puts this stub back.
 
-use glam::Vec3;
+use glam::Vec3A;
 
 /// What joining light vertex y (throughput `light_beta`) to camera vertex z, `dist2` = d² apart,
 /// adds before the camera subpath's throughput: both BSDFs toward each other, each already
@@ -13,6 +13,6 @@ use glam::Vec3;
 ///
 /// The lecture's formula: C = β_y · f_z |cos θ_z| · f_y |cos θ_y| / d² · w, the geometry term G = cos θ_z cos θ_y / d² (Veach 1997, eq. 10.8)
 #[allow(unused_variables)]
-pub fn connection(light_beta: Vec3, camera_f_cos: Vec3, light_f_cos: Vec3, dist2: f32, weight: f32) -> Vec3 {
+pub fn connection(light_beta: Vec3A, camera_f_cos: Vec3A, light_f_cos: Vec3A, dist2: f32, weight: f32) -> Vec3A {
     todo!("exercise ch03-connection: write this function")
 }

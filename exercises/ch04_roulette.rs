@@ -4,7 +4,7 @@
 //! gives a hint, `… render SCENE --algo pm --student ch04-roulette` renders with your code, and
 //! `… exercises reset ch04-roulette` puts this stub back.
 
-use glam::Vec3;
+use glam::Vec3A;
 
 /// After a bounce whose f·|cos θ|/p is `weight`, decide whether the photon of flux `flux` survives:
 /// with probability q = min(1, the largest channel of `weight`), drawing the random number with
@@ -14,6 +14,6 @@ use glam::Vec3;
 ///
 /// The lecture's formula: q = min(1, max_c (f|cos θ|/p)_c); survive with probability q, Φ' = Φ · (f|cos θ|/p) / q (Jensen 2001, §5.2)
 #[allow(unused_variables)]
-pub fn roulette(flux: Vec3, weight: Vec3, draw: impl FnOnce() -> f32) -> Option<Vec3> {
+pub fn roulette(flux: Vec3A, weight: Vec3A, draw: impl FnOnce() -> f32) -> Option<Vec3A> {
     todo!("exercise ch04-roulette: write this function")
 }

@@ -5,7 +5,7 @@
 //! `… exercises reset ch06-radiance-estimate` puts this stub back.
 
 use crate::chapters::photons::Photon;
-use glam::Vec3;
+use glam::Vec3A;
 
 /// The photon map's radiance estimate at a surface point: `found` holds the photons found
 /// (squared distance, photon), `n` is the surface normal on the side the estimate is for,
@@ -21,6 +21,6 @@ use glam::Vec3;
 /// The lecture's formula: L_r(x, ω) ≈ Σ_p f_r(x, ω_p, ω) ΔΦ_p / (π r²) (Jensen 1996, eq. 7); no estimate for k < 5 (lecture)
 #[allow(unused_variables)]
 #[allow(clippy::too_many_arguments)]
-pub fn estimate_from_photons(found: &[(f32, &Photon)], n: Vec3, r2: f32, min_photons: usize, max_segments: u32, scale: f32, cone: Option<f32>, f: &dyn Fn(Vec3) -> Vec3) -> Vec3 {
+pub fn estimate_from_photons(found: &[(f32, &Photon)], n: Vec3A, r2: f32, min_photons: usize, max_segments: u32, scale: f32, cone: Option<f32>, f: &dyn Fn(Vec3A) -> Vec3A) -> Vec3A {
     todo!("exercise ch06-radiance-estimate: write this function")
 }

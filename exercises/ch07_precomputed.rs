@@ -4,7 +4,7 @@
 //! gives a hint, `… render SCENE --algo pm --precompute --student ch07-precomputed` renders with your code, and
 //! `… exercises reset ch07-precomputed` puts this stub back.
 
-use glam::Vec3;
+use glam::Vec3A;
 
 /// Christensen's precomputed radiance: the radiance a Lambertian surface of reflectance `albedo`
 /// sends out when it receives the irradiance `irradiance` (estimated from the photons around it).
@@ -12,6 +12,6 @@ use glam::Vec3;
 ///
 /// The lecture's formula: L = (ρ / π) · E, the Lambertian BRDF f_r = ρ / π (Christensen 1999)
 #[allow(unused_variables)]
-pub fn precomputed_radiance(albedo: Vec3, irradiance: Vec3) -> Vec3 {
+pub fn precomputed_radiance(albedo: Vec3A, irradiance: Vec3A) -> Vec3A {
     todo!("exercise ch07-precomputed: write this function")
 }

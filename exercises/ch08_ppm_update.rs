@@ -4,7 +4,7 @@
 //! gives a hint, `… render SCENE --algo ppm --student ch08-ppm-update` renders with your code, and
 //! `… exercises reset ch08-ppm-update` puts this stub back.
 
-use glam::Vec3;
+use glam::Vec3A;
 
 /// One photon pass's update of a measurement point: it has collected `n` photons so far in
 /// a disc of squared radius `r2`, with unnormalised reflected flux `tau`; this pass it found `m`
@@ -14,6 +14,6 @@ use glam::Vec3;
 ///
 /// The lecture's formula: N' = N + αM, R'² = R² (N + αM)/(N + M), τ' = (τ + Φ_M)(N + αM)/(N + M) (Hachisuka, Ogaki & Jensen 2008, eqs. 7–11)
 #[allow(unused_variables)]
-pub fn ppm_update(n: f32, r2: f32, tau: Vec3, m: f32, phi_m: Vec3, alpha: f32) -> (f32, f32, Vec3) {
+pub fn ppm_update(n: f32, r2: f32, tau: Vec3A, m: f32, phi_m: Vec3A, alpha: f32) -> (f32, f32, Vec3A) {
     todo!("exercise ch08-ppm-update: write this function")
 }

@@ -4,7 +4,7 @@
 //! gives a hint, `… render SCENE --algo bpm --student ch09-merge-contribution` renders with your code, and
 //! `… exercises reset ch09-merge-contribution` puts this stub back.
 
-use glam::Vec3;
+use glam::Vec3A;
 
 /// What one merge of a camera vertex with a light vertex adds (before the camera subpath's
 /// throughput): the light vertex's throughput `light_beta` (its flux), the camera vertex's BSDF
@@ -14,6 +14,6 @@ use glam::Vec3;
 ///
 /// The lecture's formula: ΔL = w · f_r · β_y / (π r² N_light), f_r = f_cos / |cos θ| (Georgiev et al. 2012, eq. 10; chapter 6's estimate)
 #[allow(unused_variables)]
-pub fn merge_contribution(light_beta: Vec3, f_cos: Vec3, cos: f32, weight: f32, r2: f32, light_paths: f32) -> Vec3 {
+pub fn merge_contribution(light_beta: Vec3A, f_cos: Vec3A, cos: f32, weight: f32, r2: f32, light_paths: f32) -> Vec3A {
     todo!("exercise ch09-merge-contribution: write this function")
 }

@@ -10,9 +10,9 @@
 //! (η_o/η_i)² but not importance or flux, and shading normals make the adjoint BSDF differ by
 //! |wo·n_s||wi·n_g| / (|wo·n_g||wi·n_s|).
 
-use crate::math::{fresnel_dielectric, reflect, refract, Frame};
+use crate::math::{fresnel_dielectric, reflect, refract, unit, Frame};
 use crate::sampling::{cos_hemisphere_pdf, sample_cos_hemisphere, sample_phong_lobe};
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3A};
 use std::f32::consts::FRAC_1_PI;
 
 /// x^n for the Phong lobe: by repeated squaring when n is a whole number up to 1024 (the usual
@@ -48,12 +48,12 @@ pub enum Mode {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Model {
     /// f = albedo / π.
-    Diffuse { albedo: Vec3 },
+    Diffuse { albedo: Vec3A },
     /// Lambertian plus the modified Phong lobe: f = kd/π + ks (n+2)/(2π) cos^n α, α the angle between
     /// `wi` and the mirror reflection of `wo` (Lafortune & Willems 1994; SmallVCM's glossy floor).
-    Phong { diffuse: Vec3, specular: Vec3, exponent: f32 },
+    Phong { diffuse: Vec3A, specular: Vec3A, exponent: f32 },
     /// Ideal specular reflection, no Fresnel.
-    Mirror { reflectance: Vec3 },
+    Mirror { reflectance: Vec3A },
     /// Smooth dielectric interface: Fresnel-weighted reflection and refraction, both sides.
     /// `ior` is the index inside (behind the geometric normal), `ior_outside` in front of it.
     Dielectric { ior: f32, ior_outside: f32 },
@@ -100,7 +100,7 @@ impl Material {
 #[derive(Clone, Copy, Debug)]
 pub struct BsdfEval {
     /// f(wo, wi) · |cos θ_i| (with the adjoint correction in importance mode).
-    pub f_cos: Vec3,
+    pub f_cos: Vec3A,
     pub pdf_w: f32,
     pub pdf_rev_w: f32,
 }
@@ -108,9 +108,9 @@ pub struct BsdfEval {
 /// A sampled direction.
 #[derive(Clone, Copy, Debug)]
 pub struct BsdfSample {
-    pub wi: Vec3,
+    pub wi: Vec3A,
     /// f · |cos θ_i| / pdf: what the path throughput is multiplied by.
-    pub weight: Vec3,
+    pub weight: Vec3A,
     /// Solid-angle density, or the discrete probability of the chosen delta component.
     pub pdf_w: f32,
     pub pdf_rev_w: f32,
@@ -124,9 +124,9 @@ pub struct Bsdf<'a> {
     /// Shading frame, its normal flipped to the side of `wo`.
     frame: Frame,
     /// Geometric normal, flipped to the side of `wo`.
-    ng: Vec3,
-    wo: Vec3,
-    wo_local: Vec3,
+    ng: Vec3A,
+    wo: Vec3A,
+    wo_local: Vec3A,
     /// For dielectrics: whether `wo` is in front of the (unflipped) geometric normal.
     entering: bool,
 }
@@ -138,7 +138,7 @@ impl<'a> Bsdf<'a> {
     /// is: a returned `Bsdf` is copied out of the return slot right after it is stored.
     #[must_use]
     #[inline(always)]
-    pub fn new(material: &'a Material, ng: Vec3, ns: Vec3, wo: Vec3) -> Option<Self> {
+    pub fn new(material: &'a Material, ng: Vec3A, ns: Vec3A, wo: Vec3A) -> Option<Self> {
         let front = wo.dot(ng) > 0.0;
         let reflective_only = !matches!(material.model, Model::Dielectric { .. });
         if reflective_only && !front && !material.two_sided {
@@ -153,7 +153,7 @@ impl<'a> Bsdf<'a> {
     /// f_r of a Lambertian surface, ρ/π: what [`Bsdf::eval`] gives divided by its cosine, for any
     /// `wi` in front of both normals. `None` for every other material.
     #[must_use]
-    pub fn lambertian(&self) -> Option<Vec3> {
+    pub fn lambertian(&self) -> Option<Vec3A> {
         match *self.model {
             Model::Diffuse { albedo } => Some(albedo * FRAC_1_PI),
             _ => None,
@@ -182,11 +182,11 @@ impl<'a> Bsdf<'a> {
 
     /// The normal (shading, on the side of `wo`).
     #[must_use]
-    pub fn shading_normal(&self) -> Vec3 {
+    pub fn shading_normal(&self) -> Vec3A {
         self.frame.n
     }
 
-    fn adjoint_correction(&self, wi: Vec3, mode: Mode) -> f32 {
+    fn adjoint_correction(&self, wi: Vec3A, mode: Mode) -> f32 {
         if mode == Mode::Radiance {
             return 1.0;
         }
@@ -195,7 +195,7 @@ impl<'a> Bsdf<'a> {
         if den > 0.0 { num / den } else { 0.0 }
     }
 
-    fn component_probs(diffuse: Vec3, specular: Vec3) -> (f32, f32) {
+    fn component_probs(diffuse: Vec3A, specular: Vec3A) -> (f32, f32) {
         let d = diffuse.max_element().max(0.0);
         let s = specular.max_element().max(0.0);
         let total = d + s;
@@ -204,8 +204,8 @@ impl<'a> Bsdf<'a> {
 
     /// f(wo, wi)·|cos θ_i| and the densities. Zero for delta materials (their value is a distribution).
     #[must_use]
-    pub fn eval(&self, wi: Vec3, mode: Mode) -> BsdfEval {
-        const ZERO: BsdfEval = BsdfEval { f_cos: Vec3::ZERO, pdf_w: 0.0, pdf_rev_w: 0.0 };
+    pub fn eval(&self, wi: Vec3A, mode: Mode) -> BsdfEval {
+        const ZERO: BsdfEval = BsdfEval { f_cos: Vec3A::ZERO, pdf_w: 0.0, pdf_rev_w: 0.0 };
         // Reflection only: both directions in front, geometrically and in the shading frame.
         if wi.dot(self.ng) <= 0.0 {
             return ZERO;
@@ -223,7 +223,7 @@ impl<'a> Bsdf<'a> {
             },
             Model::Phong { diffuse, specular, exponent } => {
                 // cos^n α once, for both the lobe's value (n + 2)/(2π) and its density (n + 1)/(2π).
-                let cos_a = reflect(self.wo_local, Vec3::Z).dot(wi_l);
+                let cos_a = reflect(self.wo_local, Vec3A::Z).dot(wi_l);
                 let cn = if cos_a > 0.0 { pow_exponent(cos_a, exponent) } else { 0.0 };
                 let (pd, ps) = Self::component_probs(diffuse, specular);
                 let lobe_pdf = ps * (exponent + 1.0) * 0.5 * FRAC_1_PI * cn;
@@ -261,8 +261,8 @@ impl<'a> Bsdf<'a> {
                 let wi_l = if u_comp < pd {
                     sample_cos_hemisphere(u)
                 } else {
-                    let r = reflect(self.wo_local, Vec3::Z);
-                    Frame::new(r.normalize()).to_world(sample_phong_lobe(u, exponent))
+                    let r = reflect(self.wo_local, Vec3A::Z);
+                    Frame::new(unit(r)).to_world(sample_phong_lobe(u, exponent))
                 };
                 let wi = self.frame.to_world(wi_l);
                 let e = self.eval(wi, mode);
@@ -279,7 +279,7 @@ impl<'a> Bsdf<'a> {
                 })
             }
             Model::Mirror { reflectance } => {
-                let wi = self.frame.to_world(reflect(self.wo_local, Vec3::Z));
+                let wi = self.frame.to_world(reflect(self.wo_local, Vec3A::Z));
                 if wi.dot(self.ng) <= 0.0 {
                     return None;
                 }
@@ -297,19 +297,19 @@ impl<'a> Bsdf<'a> {
                 let cos_o = self.wo_local.z;
                 let f = fresnel_dielectric(cos_o.abs(), eta);
                 if u_comp < f {
-                    let wi = self.frame.to_world(reflect(self.wo_local, Vec3::Z));
+                    let wi = self.frame.to_world(reflect(self.wo_local, Vec3A::Z));
                     if wi.dot(self.ng) <= 0.0 {
                         return None;
                     }
                     Some(BsdfSample {
                         wi,
-                        weight: Vec3::ONE * self.adjoint_correction(wi, mode),
+                        weight: Vec3A::ONE * self.adjoint_correction(wi, mode),
                         pdf_w: f,
                         pdf_rev_w: f,
                         delta: true,
                     })
                 } else {
-                    let wi_l = refract(self.wo_local, Vec3::Z, eta)?;
+                    let wi_l = refract(self.wo_local, Vec3A::Z, eta)?;
                     let wi = self.frame.to_world(wi_l);
                     if wi.dot(self.ng) >= 0.0 {
                         return None;
@@ -320,7 +320,7 @@ impl<'a> Bsdf<'a> {
                     // same pair of directions (reciprocal), so its probability is also 1 − F.
                     Some(BsdfSample {
                         wi,
-                        weight: Vec3::splat(scale * self.adjoint_correction(wi, mode)),
+                        weight: Vec3A::splat(scale * self.adjoint_correction(wi, mode)),
                         pdf_w: 1.0 - f,
                         pdf_rev_w: 1.0 - f,
                         delta: true,

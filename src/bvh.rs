@@ -5,7 +5,7 @@
 //! traversed nearest child first with an explicit stack.
 
 use crate::geometry::{gamma_slab, Aabb, Ray};
-use glam::{BVec4A, Vec3, Vec3A, Vec4};
+use glam::{BVec4A, Vec3A, Vec4};
 use std::mem::MaybeUninit;
 
 #[derive(Clone, Copy, Debug)]
@@ -61,7 +61,7 @@ const MAX_LEAF: usize = 2;
 
 struct BuildPrim {
     bounds: Aabb,
-    centre: Vec3,
+    centre: Vec3A,
     index: u32,
 }
 
@@ -122,7 +122,7 @@ impl Bvh {
             m
         } else {
             let scale = BINS as f32 / ext[axis];
-            let bin_of = |c: Vec3| (((c[axis] - cb.min[axis]) * scale) as usize).min(BINS - 1);
+            let bin_of = |c: Vec3A| (((c[axis] - cb.min[axis]) * scale) as usize).min(BINS - 1);
             let mut bin_bounds = [Aabb::EMPTY; BINS];
             let mut bin_count = [0usize; BINS];
             for p in prims.iter() {
@@ -257,7 +257,7 @@ impl Bvh {
         // in the plane of a face, as rays along a closed mesh's edges are) and lose the box. The
         // largest finite float instead gives 0 there and ±∞ elsewhere, which is the right interval.
         let inv = ray.d.recip();
-        let inv = Vec3::select(inv.is_finite_mask(), inv, Vec3::splat(f32::MAX).copysign(ray.d));
+        let inv = Vec3A::select(inv.is_finite_mask(), inv, Vec3A::splat(f32::MAX).copysign(ray.d));
         (
             [Vec4::splat(ray.o.x), Vec4::splat(ray.o.y), Vec4::splat(ray.o.z)],
             [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)],
@@ -428,26 +428,26 @@ mod tests {
         let mut rng = crate::rng::Rng::new(3, 4);
         let random: Vec<Aabb> = (0..500)
             .map(|_| {
-                let c = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 10.0;
-                let e = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 0.3 + Vec3::splat(0.01);
+                let c = Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) * 10.0;
+                let e = Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) * 0.3 + Vec3A::splat(0.01);
                 Aabb { min: c - e, max: c + e }
             })
             .collect();
         let chain: Vec<Aabb> = (0..120)
             .map(|i| {
                 let x = 1.5f32.powi(i);
-                Aabb { min: Vec3::new(x, -0.5, -0.5), max: Vec3::new(x * 1.01, 0.5, 0.5) }
+                Aabb { min: Vec3A::new(x, -0.5, -0.5), max: Vec3A::new(x * 1.01, 0.5, 0.5) }
             })
             .collect();
         for (name, bounds, balanced) in [("random", &random, false), ("random", &random, true), ("chain", &chain, false), ("chain", &chain, true)] {
             let bvh = Bvh::build_with(bounds, balanced);
             for k in 0..4000 {
                 let o = if name == "chain" {
-                    Vec3::new(-1.0, rng.uniform() - 0.5, rng.uniform() - 0.5)
+                    Vec3A::new(-1.0, rng.uniform() - 0.5, rng.uniform() - 0.5)
                 } else {
-                    Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 12.0 - Vec3::ONE
+                    Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) * 12.0 - Vec3A::ONE
                 };
-                let d = if name == "chain" && k % 2 == 0 { Vec3::X } else { crate::sampling::sample_uniform_sphere(rng.uniform2()) };
+                let d = if name == "chain" && k % 2 == 0 { Vec3A::X } else { crate::sampling::sample_uniform_sphere(rng.uniform2()) };
                 let ray = Ray::new(o, d);
                 let got = bvh.closest(&ray, |i, t_max| entry(&bounds[bvh.order[i] as usize], &ray).filter(|&t| t < t_max)).map(|(_, i)| bvh.order[i] as usize);
                 let want = brute(bounds, &ray);

@@ -8,16 +8,17 @@
 //! SmallVCM's `imageToSolidAngleFactor`).
 
 use crate::geometry::Ray;
-use glam::{Vec2, Vec3};
+use crate::math::unit;
+use glam::{Vec2, Vec3A};
 
 #[derive(Clone, Debug)]
 pub struct Camera {
-    pub position: Vec3,
-    pub forward: Vec3,
-    pub right: Vec3,
-    pub up: Vec3,
+    pub position: Vec3A,
+    pub forward: Vec3A,
+    pub right: Vec3A,
+    pub up: Vec3A,
     /// The up direction the scene gave (the world's vertical: diagrams draw it upward).
-    pub up_hint: Vec3,
+    pub up_hint: Vec3A,
     pub width: u32,
     pub height: u32,
     /// Image-plane distance in pixels.
@@ -37,16 +38,16 @@ pub struct Projection {
     pub cos: f32,
     pub distance: f32,
     /// Unit direction from the point to the pinhole.
-    pub to_camera: Vec3,
+    pub to_camera: Vec3A,
 }
 
 impl Camera {
     /// `fov_deg` is the horizontal field of view.
     #[must_use]
-    pub fn new(position: Vec3, forward: Vec3, up: Vec3, fov_deg: f32, width: u32, height: u32) -> Self {
-        let forward = forward.normalize();
-        let up_hint = up.normalize();
-        let right = forward.cross(up).normalize();
+    pub fn new(position: Vec3A, forward: Vec3A, up: Vec3A, fov_deg: f32, width: u32, height: u32) -> Self {
+        let forward = unit(forward);
+        let up_hint = unit(up);
+        let right = unit(forward.cross(up));
         let up = right.cross(forward);
         let plane_distance = width as f32 / (2.0 * (fov_deg.to_radians() * 0.5).tan());
         Camera { position, forward, right, up, up_hint, width, height, plane_distance, fov_deg }
@@ -60,10 +61,10 @@ impl Camera {
 
     /// The unit direction through a raster position.
     #[must_use]
-    pub fn direction(&self, raster: Vec2) -> Vec3 {
+    pub fn direction(&self, raster: Vec2) -> Vec3A {
         let x = raster.x - 0.5 * self.width as f32;
         let y = 0.5 * self.height as f32 - raster.y;
-        (self.forward * self.plane_distance + self.right * x + self.up * y).normalize()
+        unit(self.forward * self.plane_distance + self.right * x + self.up * y)
     }
 
     #[must_use]
@@ -76,7 +77,7 @@ impl Camera {
     /// [`crate::scene::Scene::intersect`]).
     #[must_use]
     #[inline(always)]
-    pub fn project(&self, p: Vec3) -> Option<Projection> {
+    pub fn project(&self, p: Vec3A) -> Option<Projection> {
         let v = p - self.position;
         // Depth along the viewing axis first: most rejections need no square root.
         let z = v.dot(self.forward);

@@ -14,7 +14,7 @@ use crate::options::Options;
 use crate::record::{self, Event, Join, Side};
 use crate::render::{render_observed, AlgorithmEntry, Settings, Stop};
 use crate::scene::{Intersection, Scene, Shape};
-use glam::{UVec2, Vec2, Vec3};
+use glam::{UVec2, Vec2, Vec3A};
 use std::fmt::Write as _;
 
 /// Line colours for up to eight series (a palette readable on white and by most colour-blind
@@ -66,7 +66,7 @@ pub struct Projection {
     pub depth: f32,
 }
 
-fn dominant(v: Vec3, not: &[usize]) -> usize {
+fn dominant(v: Vec3A, not: &[usize]) -> usize {
     (0..3).filter(|i| !not.contains(i)).max_by(|&a, &b| v[a].abs().total_cmp(&v[b].abs())).unwrap_or(0)
 }
 
@@ -78,7 +78,7 @@ impl Projection {
         let u = dominant(cam.up_hint, &[]);
         let r = dominant(cam.right, &[u]);
         let f = 3 - u - r;
-        let sign = |v: Vec3, a: usize| if v[a] < 0.0 { -1.0 } else { 1.0 };
+        let sign = |v: Vec3A, a: usize| if v[a] < 0.0 { -1.0 } else { 1.0 };
         // The heading: the view direction, or for a camera looking straight down, its up.
         let heading = if cam.forward[f].abs() > 1e-3 { cam.forward } else { cam.up };
         let (axes, signs) = match view {
@@ -92,20 +92,20 @@ impl Projection {
 
     /// The view whose depth axis is `normal`'s dominant one (a surface seen face on).
     #[must_use]
-    pub fn facing(scene: &Scene, normal: Vec3) -> View {
+    pub fn facing(scene: &Scene, normal: Vec3A) -> View {
         let axis = dominant(normal, &[]);
         [View::Front, View::Side, View::Top].into_iter().find(|v| Projection::new(scene, *v).axes[2] == axis).unwrap_or(View::Front)
     }
 
     /// A point in the drawing's plane.
     #[must_use]
-    pub fn project(&self, p: Vec3) -> Vec2 {
+    pub fn project(&self, p: Vec3A) -> Vec2 {
         Vec2::new(p[self.axes[0]] * self.signs[0], p[self.axes[1]] * self.signs[1])
     }
 
     /// The signed depth of a point (larger: farther from the viewer).
     #[must_use]
-    pub fn depth_of(&self, p: Vec3) -> f32 {
+    pub fn depth_of(&self, p: Vec3A) -> f32 {
         p[self.axes[2]] * self.signs[2]
     }
 
@@ -276,10 +276,10 @@ impl Drawing {
     #[must_use]
     pub fn new(scene: &Scene, proj: &Projection, title: impl Into<String>, camera: bool) -> Self {
         let c = scene.bound_centre;
-        let r = Vec3::splat(scene.bound_radius * 0.75);
+        let r = Vec3A::splat(scene.bound_radius * 0.75);
         let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
         for corner in 0..8 {
-            let p = c + r * Vec3::new(if corner & 1 == 0 { -1.0 } else { 1.0 }, if corner & 2 == 0 { -1.0 } else { 1.0 }, if corner & 4 == 0 { -1.0 } else { 1.0 });
+            let p = c + r * Vec3A::new(if corner & 1 == 0 { -1.0 } else { 1.0 }, if corner & 2 == 0 { -1.0 } else { 1.0 }, if corner & 4 == 0 { -1.0 } else { 1.0 });
             let q = proj.project(p);
             lo = lo.min(q);
             hi = hi.max(q);

@@ -4,7 +4,7 @@
 //! float, through the `image` crate's OpenEXR support) and `.pfm` (linear, written and read here:
 //! the format is a three-line header and raw little-endian floats, bottom row first).
 
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Vec3A};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -14,21 +14,21 @@ use std::path::{Path, PathBuf};
 pub struct Frame {
     pub width: u32,
     pub height: u32,
-    pub pixels: Vec<Vec3>,
+    pub pixels: Vec<Vec3A>,
     pub rejected: u64,
 }
 
 impl Frame {
     #[must_use]
     pub fn new(width: u32, height: u32) -> Self {
-        Frame { width, height, pixels: vec![Vec3::ZERO; (width * height) as usize], rejected: 0 }
+        Frame { width, height, pixels: vec![Vec3A::ZERO; (width * height) as usize], rejected: 0 }
     }
 }
 
 /// True for a value the film may receive: finite and non-negative in every channel.
 #[must_use]
 #[inline]
-pub fn valid_sample(v: Vec3) -> bool {
+pub fn valid_sample(v: Vec3A) -> bool {
     v.is_finite() && v.min_element() >= 0.0
 }
 
@@ -65,13 +65,13 @@ impl Film {
     /// `f(sum, value)` for every pixel, then the frame cleared for the next iteration: one pass,
     /// in parallel. (As two serial passes they took about 1 % of a path-tracing iteration on two
     /// cores, while the other core waited.)
-    fn take(&mut self, frame: &mut Frame, f: impl Fn(&mut DVec3, Vec3) + Sync) {
+    fn take(&mut self, frame: &mut Frame, f: impl Fn(&mut DVec3, Vec3A) + Sync) {
         use rayon::prelude::*;
         const CHUNK: usize = 1 << 14;
         self.sum.par_chunks_mut(CHUNK).zip(frame.pixels.par_chunks_mut(CHUNK)).for_each(|(sums, pixels)| {
             for (s, p) in sums.iter_mut().zip(pixels) {
                 f(s, *p);
-                *p = Vec3::ZERO;
+                *p = Vec3A::ZERO;
             }
         });
         self.rejected += frame.rejected;
@@ -82,7 +82,7 @@ impl Film {
     #[must_use]
     pub fn image(&self) -> Image {
         let k = if self.iterations > 0 { 1.0 / self.iterations as f64 } else { 0.0 };
-        Image { width: self.width, height: self.height, pixels: self.sum.iter().map(|s| (*s * k).as_vec3()).collect() }
+        Image { width: self.width, height: self.height, pixels: self.sum.iter().map(|s| (*s * k).as_vec3a()).collect() }
     }
 }
 
@@ -91,7 +91,7 @@ impl Film {
 pub struct Image {
     pub width: u32,
     pub height: u32,
-    pub pixels: Vec<Vec3>,
+    pub pixels: Vec<Vec3A>,
 }
 
 fn srgb_encode(x: f32) -> f32 {
@@ -105,9 +105,9 @@ fn srgb_decode(x: f32) -> f32 {
 
 impl Image {
     #[must_use]
-    pub fn mean(&self) -> Vec3 {
+    pub fn mean(&self) -> Vec3A {
         let s: DVec3 = self.pixels.iter().map(|p| p.as_dvec3()).sum();
-        (s / self.pixels.len().max(1) as f64).as_vec3()
+        (s / self.pixels.len().max(1) as f64).as_vec3a()
     }
 
     /// Writes by extension (`png`, `exr`, `pfm`).
@@ -167,9 +167,9 @@ impl Image {
             .map_err(|e| format!("{}: {e}", path.display()))?;
         let (width, height) = (img.width(), img.height());
         let pixels = if ext == "png" {
-            img.to_rgb8().pixels().map(|p| Vec3::new(srgb_decode(p[0] as f32 / 255.0), srgb_decode(p[1] as f32 / 255.0), srgb_decode(p[2] as f32 / 255.0))).collect()
+            img.to_rgb8().pixels().map(|p| Vec3A::new(srgb_decode(p[0] as f32 / 255.0), srgb_decode(p[1] as f32 / 255.0), srgb_decode(p[2] as f32 / 255.0))).collect()
         } else {
-            img.to_rgb32f().pixels().map(|p| Vec3::new(p[0], p[1], p[2])).collect()
+            img.to_rgb32f().pixels().map(|p| Vec3A::new(p[0], p[1], p[2])).collect()
         };
         Ok(Image { width, height, pixels })
     }
@@ -210,11 +210,11 @@ impl Image {
             let b = [bytes[i + 4 * k], bytes[i + 4 * k + 1], bytes[i + 4 * k + 2], bytes[i + 4 * k + 3]];
             if scale < 0.0 { f32::from_le_bytes(b) } else { f32::from_be_bytes(b) }
         };
-        let mut pixels = vec![Vec3::ZERO; (width * height) as usize];
+        let mut pixels = vec![Vec3A::ZERO; (width * height) as usize];
         for y in 0..height as usize {
             for x in 0..width as usize {
                 let k = ((height as usize - 1 - y) * width as usize + x) * channels;
-                pixels[y * width as usize + x] = if channels == 3 { Vec3::new(rd(k), rd(k + 1), rd(k + 2)) } else { Vec3::splat(rd(k)) };
+                pixels[y * width as usize + x] = if channels == 3 { Vec3A::new(rd(k), rd(k + 1), rd(k + 2)) } else { Vec3A::splat(rd(k)) };
             }
         }
         Ok(Image { width, height, pixels })
@@ -227,8 +227,8 @@ pub struct Comparison {
     pub rmse: f64,
     /// Mean of (a − b)² / (b² + 0.01), averaged over channels.
     pub rel_mse: f64,
-    pub mean_a: Vec3,
-    pub mean_b: Vec3,
+    pub mean_a: Vec3A,
+    pub mean_b: Vec3A,
 }
 
 /// Compares `a` against the reference `b`.

@@ -12,7 +12,7 @@
 //! lane, in the SIMD vectors of the `wide` crate) instead of traversing a BVH.
 
 use crate::math::gamma;
-use glam::Vec3;
+use glam::Vec3A;
 /// One vector of packet lanes.
 type Lanes = wide::f32x8;
 
@@ -23,15 +23,15 @@ pub const NO_PRIM: u32 = u32::MAX;
 /// starts or ends on (see the module text).
 #[derive(Clone, Copy, Debug)]
 pub struct Ray {
-    pub o: Vec3,
-    pub d: Vec3,
+    pub o: Vec3A,
+    pub d: Vec3A,
     pub t_max: f32,
     pub skip: [u32; 2],
 }
 
 impl Ray {
     #[must_use]
-    pub fn new(o: Vec3, d: Vec3) -> Self {
+    pub fn new(o: Vec3A, d: Vec3A) -> Self {
         debug_assert!((d.length() - 1.0).abs() < 1e-3, "d must be normalised");
         Ray { o, d, t_max: f32::INFINITY, skip: [NO_PRIM; 2] }
     }
@@ -44,27 +44,27 @@ impl Ray {
 /// Axis-aligned box.
 #[derive(Clone, Copy, Debug)]
 pub struct Aabb {
-    pub min: Vec3,
-    pub max: Vec3,
+    pub min: Vec3A,
+    pub max: Vec3A,
 }
 
 impl Aabb {
-    pub const EMPTY: Aabb = Aabb { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) };
+    pub const EMPTY: Aabb = Aabb { min: Vec3A::splat(f32::INFINITY), max: Vec3A::splat(f32::NEG_INFINITY) };
     #[must_use]
     pub fn union(self, o: Aabb) -> Aabb {
         Aabb { min: self.min.min(o.min), max: self.max.max(o.max) }
     }
     #[must_use]
-    pub fn grow(self, p: Vec3) -> Aabb {
+    pub fn grow(self, p: Vec3A) -> Aabb {
         Aabb { min: self.min.min(p), max: self.max.max(p) }
     }
     #[must_use]
-    pub fn centre(&self) -> Vec3 {
+    pub fn centre(&self) -> Vec3A {
         0.5 * (self.min + self.max)
     }
     #[must_use]
-    pub fn extent(&self) -> Vec3 {
-        (self.max - self.min).max(Vec3::ZERO)
+    pub fn extent(&self) -> Vec3A {
+        (self.max - self.min).max(Vec3A::ZERO)
     }
     #[must_use]
     pub fn surface_area(&self) -> f32 {
@@ -83,12 +83,12 @@ pub struct RayShear {
     kx: usize,
     ky: usize,
     kz: usize,
-    s: Vec3,
+    s: Vec3A,
 }
 
 impl RayShear {
     #[must_use]
-    pub fn new(d: Vec3) -> Self {
+    pub fn new(d: Vec3A) -> Self {
         let a = d.abs();
         let kz = if a.x > a.y { if a.x > a.z { 0 } else { 2 } } else if a.y > a.z { 1 } else { 2 };
         let mut kx = (kz + 1) % 3;
@@ -97,7 +97,7 @@ impl RayShear {
             std::mem::swap(&mut kx, &mut ky);
         }
         let d = d.to_array();
-        let s = Vec3::new(d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]);
+        let s = Vec3A::new(d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]);
         RayShear { kx, ky, kz, s }
     }
 }
@@ -113,7 +113,7 @@ pub struct TriHit {
 /// double precision when one is exactly zero, and pbrt-v3's conservative rejection of t ≤ δt (§3.9.6).
 #[must_use]
 #[inline(always)]
-pub fn intersect_triangle(ray: &Ray, sh: &RayShear, p: &[Vec3; 3], t_max: f32) -> Option<TriHit> {
+pub fn intersect_triangle(ray: &Ray, sh: &RayShear, p: &[Vec3A; 3], t_max: f32) -> Option<TriHit> {
     let (kx, ky, kz) = (sh.kx, sh.ky, sh.kz);
     // Plain arrays: indexing glam vectors by a run-time axis goes through a match.
     let a = (p[0] - ray.o).to_array();
@@ -224,7 +224,7 @@ pub struct TrianglePacket {
 impl TrianglePacket {
     /// Packs `(primitive, vertices)` pairs, [`LANES`] to a packet.
     #[must_use]
-    pub fn pack(triangles: &[(u32, [Vec3; 3])]) -> Vec<TrianglePacket> {
+    pub fn pack(triangles: &[(u32, [Vec3A; 3])]) -> Vec<TrianglePacket> {
         let coords: Vec<[f32; 9]> = triangles.iter().map(|(_, p)| std::array::from_fn(|c| p[c / 3][c % 3])).collect();
         let prims: Vec<[u32; 1]> = triangles.iter().map(|&(i, _)| [i]).collect();
         soa(&coords, f32::NAN).into_iter().zip(soa(&prims, NO_PRIM)).map(|(v, [prim])| TrianglePacket { v: v.map(Lanes::from), prim }).collect()
@@ -258,7 +258,7 @@ pub struct HalfSpaces {
 
 impl HalfSpaces {
     #[must_use]
-    pub fn new(planes: &[(Vec3, f32)]) -> Self {
+    pub fn new(planes: &[(Vec3A, f32)]) -> Self {
         let items: Vec<[f32; 4]> = planes.iter().map(|(n, d)| [n.x, n.y, n.z, *d]).collect();
         let mut packed: Vec<[Lanes; 4]> = soa(&items, 0.0).into_iter().map(|b| b.map(Lanes::from)).collect();
         // An empty lane's d = −∞ puts every point in front of it, by any margin.
@@ -286,7 +286,7 @@ impl HalfSpaces {
     /// their plane, which leaves the rounding of the ends and of both distances far behind.
     #[must_use]
     #[inline(always)]
-    pub fn segment_inside(&self, o: Vec3, d: Vec3, e: Vec3, margin: f32, exact: u32) -> bool {
+    pub fn segment_inside(&self, o: Vec3A, d: Vec3A, e: Vec3A, margin: f32, exact: u32) -> bool {
         let m = Lanes::splat(margin);
         self.planes.iter().enumerate().all(|(k, pl)| {
             let (so, se) = (normal_dot(pl, o) - pl[3], normal_dot(pl, e) - pl[3]);
@@ -299,7 +299,7 @@ impl HalfSpaces {
     /// Whether the point lies in every half-space, or outside one by at most `eps`.
     #[must_use]
     #[inline(always)]
-    pub fn contains(&self, p: Vec3, eps: f32) -> bool {
+    pub fn contains(&self, p: Vec3A, eps: f32) -> bool {
         let lo = Lanes::splat(-eps);
         self.planes.iter().all(|pl| (normal_dot(pl, p) - pl[3]).simd_ge(lo).all())
     }
@@ -307,7 +307,7 @@ impl HalfSpaces {
 
 /// n · v for each plane of a packet of [`HalfSpaces`].
 #[inline(always)]
-fn normal_dot(pl: &[Lanes; 4], v: Vec3) -> Lanes {
+fn normal_dot(pl: &[Lanes; 4], v: Vec3A) -> Lanes {
     pl[0] * Lanes::splat(v.x) + pl[1] * Lanes::splat(v.y) + pl[2] * Lanes::splat(v.z)
 }
 
@@ -424,7 +424,7 @@ impl PacketHits {
 
 /// A hit point on a triangle from barycentrics, with its absolute error bound (pbrt-v3 eq. 3.12).
 #[must_use]
-pub fn triangle_point(p: &[Vec3; 3], b: [f32; 3]) -> (Vec3, Vec3) {
+pub fn triangle_point(p: &[Vec3A; 3], b: [f32; 3]) -> (Vec3A, Vec3A) {
     let q = b[0] * p[0] + b[1] * p[1] + b[2] * p[2];
     let err = gamma(7) * ((b[0] * p[0]).abs() + (b[1] * p[1]).abs() + (b[2] * p[2]).abs());
     (q, err)
@@ -434,7 +434,7 @@ pub fn triangle_point(p: &[Vec3; 3], b: [f32; 3]) -> (Vec3, Vec3) {
 /// again on the far side, and only if it points inwards.
 #[must_use]
 #[inline(always)]
-pub fn intersect_sphere(ray: &Ray, centre: Vec3, radius: f32, t_max: f32, on_sphere: bool) -> Option<f32> {
+pub fn intersect_sphere(ray: &Ray, centre: Vec3A, radius: f32, t_max: f32, on_sphere: bool) -> Option<f32> {
     let f = ray.o - centre;
     let bh = f.dot(ray.d); // half of b in t² + 2 bh t + c = 0
     if on_sphere && bh >= 0.0 {
@@ -470,10 +470,10 @@ pub fn intersect_sphere(ray: &Ray, centre: Vec3, radius: f32, t_max: f32, on_sph
 
 /// A sphere hit point reprojected onto the surface, with its error bound (pbrt-v3 §3.9.4).
 #[must_use]
-pub fn sphere_point(ray: &Ray, t: f32, centre: Vec3, radius: f32) -> (Vec3, Vec3) {
+pub fn sphere_point(ray: &Ray, t: f32, centre: Vec3A, radius: f32) -> (Vec3A, Vec3A) {
     let local = (ray.o - centre) + t * ray.d;
     let len = local.length();
-    let local = if len > 0.0 { local * (radius / len) } else { Vec3::new(0.0, 0.0, radius) };
+    let local = if len > 0.0 { local * (radius / len) } else { Vec3A::new(0.0, 0.0, radius) };
     let p = centre + local;
     let err = gamma(5) * local.abs() + gamma(2) * (centre.abs() + local.abs());
     (p, err)

@@ -9,7 +9,7 @@
 //! Morton-code hash that keeps neighbouring cells in neighbouring buckets, and a prefetch of every
 //! cache line a query will read before it reads any.
 
-use glam::Vec3;
+use glam::Vec3A;
 use rayon::prelude::*;
 
 /// Asks the processor to bring the cache line at `p` in (a hint; nothing is read).
@@ -57,7 +57,7 @@ fn copy_by_bucket<T: Located>(items: &[T], cells: &[u32], starts: &[u32]) -> Vec
 /// Anything with a position that a [`HashGrid`] can hold: chapter 4's photons, chapter 9's light
 /// vertices.
 pub trait Located: Copy + Default + Send + Sync {
-    fn location(&self) -> Vec3;
+    fn location(&self) -> Vec3A;
 }
 
 /// A spatial hash grid for fixed-radius queries (Teschner et al. 2003; SmallVCM's `HashGrid`):
@@ -69,9 +69,9 @@ pub struct HashGrid<T> {
     items: Vec<T>,
     /// `starts[h] .. starts[h + 1]`: the items of hash bucket h.
     starts: Vec<u32>,
-    origin: Vec3,
+    origin: Vec3A,
     /// 1 / the cells' side on each axis.
-    inv_cell: Vec3,
+    inv_cell: Vec3A,
     radius2: f32,
 }
 
@@ -97,11 +97,11 @@ impl<T: Located> HashGrid<T> {
         // and the grid starts half a cell before them. Items on a wall at either end of the box
         // (the floor, the ceiling) then lie half a cell from a cell's faces, and a query there
         // reads one layer of cells across the wall instead of two, the outer one empty.
-        let (lo, hi) = items.par_iter().map(|p| (p.location(), p.location())).reduce(|| (Vec3::INFINITY, Vec3::NEG_INFINITY), |a, b| (a.0.min(b.0), a.1.max(b.1)));
-        let extent = (hi - lo).max(Vec3::ZERO);
-        let per_axis = (extent / cell).floor().max(Vec3::ONE);
-        let size = (extent / per_axis).max(Vec3::splat(cell));
-        let origin = if items.is_empty() { Vec3::ZERO } else { lo - 0.5 * size };
+        let (lo, hi) = items.par_iter().map(|p| (p.location(), p.location())).reduce(|| (Vec3A::INFINITY, Vec3A::NEG_INFINITY), |a, b| (a.0.min(b.0), a.1.max(b.1)));
+        let extent = (hi - lo).max(Vec3A::ZERO);
+        let per_axis = (extent / cell).floor().max(Vec3A::ONE);
+        let size = (extent / per_axis).max(Vec3A::splat(cell));
+        let origin = if items.is_empty() { Vec3A::ZERO } else { lo - 0.5 * size };
         let mut g = HashGrid { items: Vec::new(), starts: vec![0; buckets + 1], origin, inv_cell: size.recip(), radius2: radius * radius };
         // A counting sort by bucket: the items' buckets (in parallel), their counts, the buckets'
         // starts, then the items copied into place (`copy_by_bucket`).
@@ -116,7 +116,7 @@ impl<T: Located> HashGrid<T> {
         g
     }
 
-    fn cell(&self, x: Vec3) -> [i32; 3] {
+    fn cell(&self, x: Vec3A) -> [i32; 3] {
         let c = ((x - self.origin) * self.inv_cell).floor();
         [c.x as i32, c.y as i32, c.z as i32]
     }
@@ -142,7 +142,7 @@ impl<T: Located> HashGrid<T> {
     }
 
     /// Calls `f(item, squared distance)` for every item within the grid's radius of `x`.
-    pub fn within<F: FnMut(&T, f32)>(&self, x: Vec3, f: F) {
+    pub fn within<F: FnMut(&T, f32)>(&self, x: Vec3A, f: F) {
         self.within_radius(x, self.radius2, f);
     }
 
@@ -151,7 +151,7 @@ impl<T: Located> HashGrid<T> {
     /// cells the ball's box reaches are read: on each axis x's cell, and the neighbour across a
     /// face the box crosses — 2 × 2 × 2 cells at the grid's radius, one for a ball well inside its
     /// cell.
-    pub fn within_radius<F: FnMut(&T, f32)>(&self, x: Vec3, r2: f32, mut f: F) {
+    pub fn within_radius<F: FnMut(&T, f32)>(&self, x: Vec3A, r2: f32, mut f: F) {
         if self.items.is_empty() {
             return;
         }
@@ -162,7 +162,7 @@ impl<T: Located> HashGrid<T> {
         // and the one above if the box reaches them (one side only for a ball of at most half a
         // cell, barring rounding).
         let pad = r2.sqrt() * (1.0 + 1e-5) + (x - self.origin).abs().max_element() * 1e-6;
-        let (lo, c, hi) = (self.cell(x - Vec3::splat(pad)), self.cell(x), self.cell(x + Vec3::splat(pad)));
+        let (lo, c, hi) = (self.cell(x - Vec3A::splat(pad)), self.cell(x), self.cell(x + Vec3A::splat(pad)));
         let span = |a: usize| {
             let mut cells = [c[a]; 3];
             let mut n = 1;

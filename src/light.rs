@@ -8,35 +8,35 @@
 //! need the scene's bounding sphere: they emit from a disc of its radius facing the scene.
 
 use crate::geometry::{Ray, NO_PRIM};
-use crate::math::{offset_ray_origin, Frame};
+use crate::math::{offset_ray_origin, unit, Frame};
 use crate::sampling::{
     cos_hemisphere_pdf, sample_uniform_disk, sample_cos_hemisphere, sample_uniform_sphere, sample_uniform_triangle,
     uniform_sphere_pdf,
 };
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3A};
 use std::f32::consts::PI;
 
 #[derive(Clone, Debug)]
 pub enum Light {
     /// An emissive triangle; `prim` is the primitive it belongs to.
-    Triangle { prim: u32, p: [Vec3; 3], n: Vec3, area: f32, radiance: Vec3 },
+    Triangle { prim: u32, p: [Vec3A; 3], n: Vec3A, area: f32, radiance: Vec3A },
     /// An emissive sphere, emitting outward, or inward if `inward`.
-    Sphere { prim: u32, centre: Vec3, radius: f32, inward: bool, radiance: Vec3 },
+    Sphere { prim: u32, centre: Vec3A, radius: f32, inward: bool, radiance: Vec3A },
     /// Isotropic point light of `intensity` (W/sr).
-    Point { position: Vec3, intensity: Vec3 },
+    Point { position: Vec3A, intensity: Vec3A },
     /// Light travelling along `direction` with `irradiance` on a surface facing it.
-    Directional { direction: Vec3, irradiance: Vec3 },
+    Directional { direction: Vec3A, irradiance: Vec3A },
     /// Constant radiance from every direction.
-    Background { radiance: Vec3 },
+    Background { radiance: Vec3A },
 }
 
 /// Where the shadow ray of a light sample ends.
 #[derive(Clone, Copy, Debug)]
 pub enum Target {
     /// A point on a primitive (area lights), with the error bound and geometric normal for offsetting.
-    Surface { p: Vec3, err: Vec3, n: Vec3, prim: u32 },
+    Surface { p: Vec3A, err: Vec3A, n: Vec3A, prim: u32 },
     /// A point in space (point lights).
-    Point(Vec3),
+    Point(Vec3A),
     /// No end: the light is at infinity along the direction.
     Infinite,
 }
@@ -45,11 +45,11 @@ pub enum Target {
 #[derive(Clone, Copy, Debug)]
 pub struct LightSample {
     /// Unit direction from the receiver toward the light.
-    pub wi: Vec3,
+    pub wi: Vec3A,
     pub target: Target,
     /// Incident radiance (for delta lights: intensity/r² or irradiance) divided by `pdf_w`
     /// (not by the light-selection probability).
-    pub value: Vec3,
+    pub value: Vec3A,
     /// Solid-angle density at the receiver; for delta lights 1 (they cannot be hit by BSDF sampling).
     pub pdf_w: f32,
     pub delta: bool,
@@ -63,13 +63,13 @@ pub struct LightSample {
 /// An emitted ray.
 #[derive(Clone, Copy, Debug)]
 pub struct Emission {
-    pub origin: Vec3,
+    pub origin: Vec3A,
     /// Geometric data of the origin when it lies on a primitive (area lights).
-    pub surface: Option<(Vec3, Vec3, u32)>, // (err, normal, prim)
-    pub dir: Vec3,
+    pub surface: Option<(Vec3A, Vec3A, u32)>, // (err, normal, prim)
+    pub dir: Vec3A,
     /// Le · |cos| / (pdf_a · pdf_w): the flux the ray carries, before dividing by the selection
     /// probability and the number of paths.
-    pub weight: Vec3,
+    pub weight: Vec3A,
     pub pdf_a: f32,
     pub pdf_w: f32,
     pub cos: f32,
@@ -93,7 +93,7 @@ impl Light {
     /// Emitted power (W), the weight of the light in the selection distribution.
     /// `scene_radius` is the bounding-sphere radius for infinite lights.
     #[must_use]
-    pub fn power(&self, scene_radius: f32) -> Vec3 {
+    pub fn power(&self, scene_radius: f32) -> Vec3A {
         match *self {
             Light::Triangle { area, radiance, .. } => radiance * (PI * area),
             Light::Sphere { radius, radiance, .. } => radiance * (PI * 4.0 * PI * radius * radius),
@@ -109,7 +109,7 @@ impl Light {
     }
 
     /// A point uniformly on an area light: (point, geometric normal facing the emission side, pdf_a).
-    fn sample_area(&self, u: Vec2) -> Option<(Vec3, Vec3, f32)> {
+    fn sample_area(&self, u: Vec2) -> Option<(Vec3A, Vec3A, f32)> {
         match *self {
             Light::Triangle { p, n, area, .. } => {
                 let b = sample_uniform_triangle(u);
@@ -126,13 +126,13 @@ impl Light {
 
     /// Radiance an area light emits from a point with emission-side normal `n` along `dir`.
     #[must_use]
-    pub fn emitted(&self, n: Vec3, dir: Vec3) -> Vec3 {
+    pub fn emitted(&self, n: Vec3A, dir: Vec3A) -> Vec3A {
         match *self {
             Light::Triangle { radiance, .. } | Light::Sphere { radiance, .. } => {
-                if n.dot(dir) > 0.0 { radiance } else { Vec3::ZERO }
+                if n.dot(dir) > 0.0 { radiance } else { Vec3A::ZERO }
             }
             Light::Background { radiance } => radiance,
-            _ => Vec3::ZERO,
+            _ => Vec3A::ZERO,
         }
     }
 
@@ -151,7 +151,7 @@ impl Light {
     /// [`crate::scene::Scene::intersect`]).
     #[must_use]
     #[inline(always)]
-    pub fn sample_li(&self, x: Vec3, u: Vec2) -> Option<LightSample> {
+    pub fn sample_li(&self, x: Vec3A, u: Vec2) -> Option<LightSample> {
         match *self {
             Light::Triangle { prim, .. } | Light::Sphere { prim, .. } => {
                 let (p, n, pdf_a) = self.sample_area(u)?;
@@ -168,7 +168,7 @@ impl Light {
                 }
                 let le = self.emitted(n, -wi);
                 let pdf_w = pdf_a * d2 / cos_light;
-                let err = crate::math::gamma(6) * p.abs().max(Vec3::splat(1e-30));
+                let err = crate::math::gamma(6) * p.abs().max(Vec3A::splat(1e-30));
                 Some(LightSample {
                     wi,
                     target: Target::Surface { p, err, n, prim },
@@ -228,12 +228,12 @@ impl Light {
     /// Solid-angle density with which `sample_li` from `x` picks the point `p` (normal `n`) of an
     /// area light, or the direction of a background (then `p`, `n` are ignored).
     #[must_use]
-    pub fn pdf_li(&self, x: Vec3, p: Vec3, n: Vec3) -> f32 {
+    pub fn pdf_li(&self, x: Vec3A, p: Vec3A, n: Vec3A) -> f32 {
         match *self {
             Light::Triangle { .. } | Light::Sphere { .. } => {
                 let v = p - x;
                 let d2 = v.length_squared();
-                let cos = n.dot(-v.normalize()).abs();
+                let cos = n.dot(-unit(v)).abs();
                 if cos > 0.0 { self.pdf_a() * d2 / cos } else { 0.0 }
             }
             Light::Background { .. } => uniform_sphere_pdf(),
@@ -245,7 +245,7 @@ impl Light {
     /// `n` (ignored by point and infinite lights): (pdf_a of the origin, pdf_w of the direction).
     /// For infinite lights the origin density is that of the disc of radius `radius`.
     #[must_use]
-    pub fn pdf_le(&self, n: Vec3, dir: Vec3, radius: f32) -> (f32, f32) {
+    pub fn pdf_le(&self, n: Vec3A, dir: Vec3A, radius: f32) -> (f32, f32) {
         let disc = 1.0 / (PI * radius * radius);
         match *self {
             Light::Triangle { .. } | Light::Sphere { .. } => (self.pdf_a(), cos_hemisphere_pdf(n.dot(dir).max(0.0))),
@@ -259,7 +259,7 @@ impl Light {
     /// [`Light::sample_li`] is.
     #[must_use]
     #[inline(always)]
-    pub fn sample_le(&self, u_pos: Vec2, u_dir: Vec2, centre: Vec3, radius: f32) -> Option<Emission> {
+    pub fn sample_le(&self, u_pos: Vec2, u_dir: Vec2, centre: Vec3A, radius: f32) -> Option<Emission> {
         match *self {
             Light::Triangle { prim, .. } | Light::Sphere { prim, .. } => {
                 let (p, n, pdf_a) = self.sample_area(u_pos)?;
@@ -271,7 +271,7 @@ impl Light {
                 let dir = Frame::new(n).to_world(local);
                 let pdf_w = cos_hemisphere_pdf(cos);
                 let le = self.emitted(n, dir);
-                let err = crate::math::gamma(6) * p.abs().max(Vec3::splat(1e-30));
+                let err = crate::math::gamma(6) * p.abs().max(Vec3A::splat(1e-30));
                 Some(Emission {
                     origin: p,
                     surface: Some((err, n, prim)),
@@ -334,7 +334,7 @@ impl Light {
 }
 
 /// A point on the disc of the bounding sphere's radius, perpendicular to `dir`, upstream of the scene.
-fn disc_origin(dir: Vec3, u: Vec2, centre: Vec3, radius: f32) -> (Vec3, f32) {
+fn disc_origin(dir: Vec3A, u: Vec2, centre: Vec3A, radius: f32) -> (Vec3A, f32) {
     let frame = Frame::new(dir);
     let d = sample_uniform_disk(u) * radius;
     let origin = centre - dir * radius + frame.s * d.x + frame.t * d.y;

@@ -35,7 +35,7 @@ use crate::bsdf::{Material, Model};
 use crate::camera::Camera;
 use crate::light::Light;
 use crate::scene::{Scene, SceneBuilder, Shape};
-use glam::Vec3;
+use glam::Vec3A;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::fmt;
@@ -144,8 +144,8 @@ impl Default for V3 {
 }
 
 impl V3 {
-    fn vec(self) -> Vec3 {
-        Vec3::new(self.0[0].0, self.0[1].0, self.0[2].0)
+    fn vec(self) -> Vec3A {
+        Vec3A::new(self.0[0].0, self.0[1].0, self.0[2].0)
     }
 }
 
@@ -691,7 +691,7 @@ pub const MIN_LENGTH: f32 = 1e-9;
 /// must stay finite in 32-bit floats.
 pub const MAX_RADIOMETRIC: f32 = 1e15;
 
-fn check_colour(d: &Doc, path: &[Seg], c: V3, what: &str) -> Result<Vec3, SceneError> {
+fn check_colour(d: &Doc, path: &[Seg], c: V3, what: &str) -> Result<Vec3A, SceneError> {
     let v = c.vec();
     if v.min_element() < 0.0 {
         return Err(d.error(path, format!("{what} must be non-negative in every channel, got {:?}", v.to_array())));
@@ -702,7 +702,7 @@ fn check_colour(d: &Doc, path: &[Seg], c: V3, what: &str) -> Result<Vec3, SceneE
     Ok(v)
 }
 
-fn check_albedo(d: &Doc, path: &[Seg], c: V3) -> Result<Vec3, SceneError> {
+fn check_albedo(d: &Doc, path: &[Seg], c: V3) -> Result<Vec3A, SceneError> {
     let v = check_colour(d, path, c, "a reflectance")?;
     if v.max_element() > 1.0 {
         return Err(d.error(path, format!("a reflectance must lie in [0, 1] (energy conservation), got {:?}", v.to_array())));
@@ -710,7 +710,7 @@ fn check_albedo(d: &Doc, path: &[Seg], c: V3) -> Result<Vec3, SceneError> {
     Ok(v)
 }
 
-fn check_dir(d: &Doc, path: &[Seg], v: Vec3) -> Result<Vec3, SceneError> {
+fn check_dir(d: &Doc, path: &[Seg], v: Vec3A) -> Result<Vec3A, SceneError> {
     let n = v.normalize_or_zero();
     if !(v.length() > 0.0 && v.is_finite() && n.length() > 0.5) {
         return Err(d.error(path, format!("a direction must have non-zero, finite length, got {:?}", v.to_array())));
@@ -719,7 +719,7 @@ fn check_dir(d: &Doc, path: &[Seg], v: Vec3) -> Result<Vec3, SceneError> {
 }
 
 /// A position: every coordinate within ±[`MAX_LENGTH`].
-fn check_point(d: &Doc, path: &[Seg], v: Vec3) -> Result<Vec3, SceneError> {
+fn check_point(d: &Doc, path: &[Seg], v: Vec3A) -> Result<Vec3A, SceneError> {
     if v.abs().max_element() > MAX_LENGTH {
         return Err(d.error(path, format!("coordinates must lie within ±{MAX_LENGTH:e} (products of lengths must stay finite in 32-bit floats), got {:?}", v.to_array())));
     }
@@ -813,7 +813,7 @@ fn build(d: &Doc, desc: FileDesc, options: LoadOptions) -> Result<Scene, SceneEr
             "mirror" => {
                 let r = match m.reflectance {
                     Some(r) => check_albedo(d, &p("reflectance"), r)?,
-                    None => Vec3::ONE,
+                    None => Vec3A::ONE,
                 };
                 (Model::Mirror { reflectance: r }, two_sided)
             }
@@ -862,7 +862,7 @@ fn build(d: &Doc, desc: FileDesc, options: LoadOptions) -> Result<Scene, SceneEr
         match t.name {
             "triangles" => {
                 let m = lookup(&names, &p("material"), o.material.as_deref().unwrap_or_default())?;
-                let e = emission.unwrap_or(Vec3::ZERO);
+                let e = emission.unwrap_or(Vec3A::ZERO);
                 let positions = o.positions.as_deref().unwrap_or_default();
                 for (j, v) in positions.iter().enumerate() {
                     let mut path = p("positions");
@@ -894,7 +894,7 @@ fn build(d: &Doc, desc: FileDesc, options: LoadOptions) -> Result<Scene, SceneEr
                 if centre.abs().max_element() + radius > MAX_LENGTH {
                     return Err(d.error(&p("radius"), format!("the sphere must lie within ±{MAX_LENGTH:e}")));
                 }
-                b.add(Shape::Sphere { centre, radius, inward: o.inward.unwrap_or(false) }, m, emission.unwrap_or(Vec3::ZERO), None);
+                b.add(Shape::Sphere { centre, radius, inward: o.inward.unwrap_or(false) }, m, emission.unwrap_or(Vec3A::ZERO), None);
             }
             _ => {
                 let file = o.file.as_deref().unwrap_or_default();
@@ -904,7 +904,7 @@ fn build(d: &Doc, desc: FileDesc, options: LoadOptions) -> Result<Scene, SceneEr
                 };
                 let translate = match o.translate {
                     Some(t) => check_point(d, &p("translate"), t.vec())?,
-                    None => Vec3::ZERO,
+                    None => Vec3A::ZERO,
                 };
                 let override_m = match &o.material {
                     Some(mn) => Some(lookup(&names, &p("material"), mn)?),
@@ -976,7 +976,7 @@ fn check_ior(n: f32) -> Result<(), String> {
 }
 
 /// Adds a triangle unless it is degenerate (zero area: it has no normal and can never be hit).
-fn add_triangle(b: &mut SceneBuilder, v: [Vec3; 3], m: u32, e: Vec3, ns: Option<[Vec3; 3]>) {
+fn add_triangle(b: &mut SceneBuilder, v: [Vec3A; 3], m: u32, e: Vec3A, ns: Option<[Vec3A; 3]>) {
     if (v[1] - v[0]).cross(v[2] - v[0]).length_squared() > 0.0 {
         let ns = ns.filter(|n| n.iter().all(|x| x.length_squared() > 0.0));
         b.add(Shape::Triangle { p: v }, m, e, ns);
@@ -987,11 +987,11 @@ fn add_triangle(b: &mut SceneBuilder, v: [Vec3; 3], m: u32, e: Vec3, ns: Option<
 /// `Ni`; `illum` 3, 5 → mirror of `Ks`; a non-zero `Ks` with `Ns` → Phong; otherwise Lambertian `Kd`.
 /// The values were checked by [`check_mtl`].
 fn mtl_material(file: &str, m: &tobj::Material) -> Material {
-    let kd = Vec3::from(m.diffuse.unwrap_or([0.8; 3]));
-    let ks = Vec3::from(m.specular.unwrap_or([0.0; 3]));
+    let kd = Vec3A::from(m.diffuse.unwrap_or([0.8; 3]));
+    let ks = Vec3A::from(m.specular.unwrap_or([0.0; 3]));
     let model = match mtl_kind(m.illumination_model, m.dissolve, ks, m.shininess) {
         MtlKind::Dielectric => Model::Dielectric { ior: m.optical_density.filter(|&n| n > 0.0).unwrap_or(1.5), ior_outside: 1.0 },
-        MtlKind::Mirror => Model::Mirror { reflectance: if ks.max_element() > 0.0 { ks } else { Vec3::ONE } },
+        MtlKind::Mirror => Model::Mirror { reflectance: if ks.max_element() > 0.0 { ks } else { Vec3A::ONE } },
         MtlKind::Phong => Model::Phong { diffuse: kd, specular: ks, exponent: m.shininess.unwrap_or(1.0) },
         MtlKind::Diffuse => Model::Diffuse { albedo: kd },
     };
@@ -1007,7 +1007,7 @@ enum MtlKind {
 }
 
 /// Which model an MTL material's `illum`, `d`, `Ks` and `Ns` select (see [`mtl_material`]).
-fn mtl_kind(illum: Option<u8>, dissolve: Option<f32>, ks: Vec3, shininess: Option<f32>) -> MtlKind {
+fn mtl_kind(illum: Option<u8>, dissolve: Option<f32>, ks: Vec3A, shininess: Option<f32>) -> MtlKind {
     let illum = illum.unwrap_or(2);
     if matches!(illum, 4 | 6 | 7) || dissolve.is_some_and(|x| x < 1.0) {
         MtlKind::Dielectric
@@ -1077,8 +1077,8 @@ pub fn read_regular(path: &Path, limit: u64) -> Result<Vec<u8>, String> {
 fn check_mtl(file: &Path, text: &str) -> Result<(), SceneError> {
     struct Current {
         name: String,
-        kd: (Vec3, usize),
-        ks: (Vec3, usize),
+        kd: (Vec3A, usize),
+        ks: (Vec3A, usize),
         illum: Option<u8>,
         dissolve: Option<f32>,
         shininess: Option<f32>,
@@ -1107,7 +1107,7 @@ fn check_mtl(file: &Path, text: &str) -> Result<(), SceneError> {
             if let Some(m) = &current {
                 finish(m)?;
             }
-            current = Some(Current { name: args.join(" "), kd: (Vec3::splat(0.8), 0), ks: (Vec3::ZERO, 0), illum: None, dissolve: None, shininess: None, ior: None });
+            current = Some(Current { name: args.join(" "), kd: (Vec3A::splat(0.8), 0), ks: (Vec3A::ZERO, 0), illum: None, dissolve: None, shininess: None, ior: None });
             continue;
         }
         let field = format!("{}.{k}", current.as_ref().map_or("(before newmtl)", |m| m.name.as_str()));
@@ -1131,7 +1131,7 @@ fn check_mtl(file: &Path, text: &str) -> Result<(), SceneError> {
                 let v = numbers(3)?;
                 within(&v, 0.0, 1.0, "a reflectance (energy conservation)")?;
                 if let Some(m) = current.as_mut() {
-                    let v = (Vec3::from_slice(&v), line);
+                    let v = (Vec3A::from_slice(&v), line);
                     match k {
                         "Kd" => m.kd = v,
                         "Ks" => m.ks = v,
@@ -1186,9 +1186,9 @@ fn check_mtl(file: &Path, text: &str) -> Result<(), SceneError> {
 struct Mesh<'a> {
     override_m: Option<u32>,
     map: &'a BTreeMap<String, u32>,
-    emission: Option<Vec3>,
+    emission: Option<Vec3A>,
     scale: f32,
-    translate: Vec3,
+    translate: Vec3A,
 }
 
 /// `name`, relative to `base`, as a canonical path, checked to lie in the scene file's folder
@@ -1303,11 +1303,11 @@ fn load_obj(d: &Doc, field: &[Seg], name: &str, options: LoadOptions, b: &mut Sc
             },
         };
         let e = mesh_desc.emission.unwrap_or_else(|| {
-            mesh.material_id.and_then(|id| mtls.get(id)).and_then(|mt| mt.emissive).map_or(Vec3::ZERO, Vec3::from)
+            mesh.material_id.and_then(|id| mtls.get(id)).and_then(|mt| mt.emissive).map_or(Vec3A::ZERO, Vec3A::from)
         });
-        let pos = |k: u32| Vec3::from_slice(&mesh.positions[3 * k as usize..3 * k as usize + 3]) * mesh_desc.scale + mesh_desc.translate;
+        let pos = |k: u32| Vec3A::from_slice(&mesh.positions[3 * k as usize..3 * k as usize + 3]) * mesh_desc.scale + mesh_desc.translate;
         let has_n = mesh.normals.len() == mesh.positions.len();
-        let nor = |k: u32| Vec3::from_slice(&mesh.normals[3 * k as usize..3 * k as usize + 3]).normalize_or_zero();
+        let nor = |k: u32| Vec3A::from_slice(&mesh.normals[3 * k as usize..3 * k as usize + 3]).normalize_or_zero();
         for t in mesh.indices.chunks_exact(3) {
             let v = [pos(t[0]), pos(t[1]), pos(t[2])];
             if v.iter().any(|x| !(x.is_finite() && x.abs().max_element() <= MAX_LENGTH)) {

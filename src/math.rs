@@ -1,7 +1,7 @@
 //! Small math helpers on glam types: orthonormal frames, reflection and refraction, floating-point
 //! error bounds (pbrt-v3 §3.9) and the robust ray-origin offset built on them.
 
-use glam::Vec3;
+use glam::Vec3A;
 
 /// Machine epsilon of f32 halved, as in pbrt-v3 (`MachineEpsilon`).
 pub const MACHINE_EPSILON: f32 = f32::EPSILON * 0.5;
@@ -17,7 +17,7 @@ pub fn gamma(n: i32) -> f32 {
 /// `w` points to, far enough that the offset point is certainly on that side (pbrt-v3 §3.9.5,
 /// `OffsetRayOrigin`). Scale-invariant: the offset is proportional to the error bound.
 #[must_use]
-pub fn offset_ray_origin(p: Vec3, err: Vec3, n: Vec3, w: Vec3) -> Vec3 {
+pub fn offset_ray_origin(p: Vec3A, err: Vec3A, n: Vec3A, w: Vec3A) -> Vec3A {
     let d = n.abs().dot(err);
     let mut offset = n * d;
     if w.dot(n) < 0.0 {
@@ -26,9 +26,9 @@ pub fn offset_ray_origin(p: Vec3, err: Vec3, n: Vec3, w: Vec3) -> Vec3 {
     // Round away from `p` by at least one ulp per axis (pbrt steps to the next float; a
     // relative bump of |x|·2⁻²³ is never smaller than one ulp of x, and it vectorises).
     let po = p + offset;
-    let bump = (po.abs() * f32::EPSILON).max(Vec3::splat(f32::MIN_POSITIVE));
-    let zero = Vec3::ZERO;
-    po + Vec3::select(offset.cmpgt(zero), bump, Vec3::select(offset.cmplt(zero), -bump, zero))
+    let bump = (po.abs() * f32::EPSILON).max(Vec3A::splat(f32::MIN_POSITIVE));
+    let zero = Vec3A::ZERO;
+    po + Vec3A::select(offset.cmpgt(zero), bump, Vec3A::select(offset.cmplt(zero), -bump, zero))
 }
 
 /// sin and cos of the angle 2πu, for u in turns (the samplers' φ = 2πu with u ∈ [0, 1)): a quarter
@@ -59,44 +59,54 @@ pub fn sin_cos_turns(u: f32) -> (f32, f32) {
 /// An orthonormal frame around a unit normal; local z is the normal.
 #[derive(Clone, Copy, Debug)]
 pub struct Frame {
-    pub s: Vec3,
-    pub t: Vec3,
-    pub n: Vec3,
+    pub s: Vec3A,
+    pub t: Vec3A,
+    pub n: Vec3A,
 }
 
 impl Frame {
     /// Builds a frame around the unit vector `n` (Duff et al. 2017, "Building an orthonormal basis,
     /// revisited").
     #[must_use]
-    pub fn new(n: Vec3) -> Self {
+    pub fn new(n: Vec3A) -> Self {
         debug_assert!((n.length() - 1.0).abs() < 1e-3, "n must be normalised");
         let sign = 1.0f32.copysign(n.z);
         let a = -1.0 / (sign + n.z);
         let b = n.x * n.y * a;
-        let s = Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
-        let t = Vec3::new(b, sign + n.y * n.y * a, -n.y);
+        let s = Vec3A::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
+        let t = Vec3A::new(b, sign + n.y * n.y * a, -n.y);
         Frame { s, t, n }
     }
     #[must_use]
-    pub fn to_local(&self, v: Vec3) -> Vec3 {
-        Vec3::new(v.dot(self.s), v.dot(self.t), v.dot(self.n))
+    pub fn to_local(&self, v: Vec3A) -> Vec3A {
+        Vec3A::new(v.dot(self.s), v.dot(self.t), v.dot(self.n))
     }
     #[must_use]
-    pub fn to_world(&self, v: Vec3) -> Vec3 {
+    pub fn to_world(&self, v: Vec3A) -> Vec3A {
         self.s * v.x + self.t * v.y + self.n * v.z
     }
 }
 
+/// `v` scaled to unit length, as v · (1/|v|): the reciprocal of the length once, then a product per
+/// component. glam's `Vec3A::normalize` divides each component by the length instead, which can
+/// differ in the last bit; cesta normalises this one way everywhere, so that its images do not
+/// depend on which vector type a piece of code happens to use.
+#[must_use]
+#[inline]
+pub fn unit(v: Vec3A) -> Vec3A {
+    v * v.length_recip()
+}
+
 /// Mirror reflection of `w` (pointing away from the surface) about `n`.
 #[must_use]
-pub fn reflect(w: Vec3, n: Vec3) -> Vec3 {
+pub fn reflect(w: Vec3A, n: Vec3A) -> Vec3A {
     2.0 * w.dot(n) * n - w
 }
 
 /// Refraction of `w` (pointing away from the surface, on the side `n` points to) into the other side,
 /// with `eta` = η_other / η_this. `None` on total internal reflection.
 #[must_use]
-pub fn refract(w: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
+pub fn refract(w: Vec3A, n: Vec3A, eta: f32) -> Option<Vec3A> {
     let cos_i = w.dot(n);
     let sin2_i = (1.0 - cos_i * cos_i).max(0.0);
     let sin2_t = sin2_i / (eta * eta);
@@ -104,7 +114,7 @@ pub fn refract(w: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
         return None;
     }
     let cos_t = (1.0 - sin2_t).sqrt();
-    Some((-w / eta + (cos_i / eta - cos_t) * n).normalize())
+    Some(unit(-w / eta + (cos_i / eta - cos_t) * n))
 }
 
 /// Unpolarised Fresnel reflectance of a smooth dielectric interface, `cos_i` ≥ 0 on the incident side,
@@ -125,7 +135,7 @@ pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
 /// The mean of the three channels: used where a scalar "amount" of a colour is needed
 /// (light power, component selection).
 #[must_use]
-pub fn average(c: Vec3) -> f32 {
+pub fn average(c: Vec3A) -> f32 {
     (c.x + c.y + c.z) / 3.0
 }
 
@@ -151,22 +161,22 @@ mod tests {
 
     #[test]
     fn frame_is_orthonormal() {
-        for n in [Vec3::Z, -Vec3::Z, Vec3::X, Vec3::new(0.3, -0.4, 0.866).normalize(), Vec3::new(0.0, 1e-8, -1.0).normalize()] {
+        for n in [Vec3A::Z, -Vec3A::Z, Vec3A::X, unit(Vec3A::new(0.3, -0.4, 0.866)), unit(Vec3A::new(0.0, 1e-8, -1.0))] {
             let f = Frame::new(n);
             assert!(f.s.dot(f.t).abs() < 1e-5 && f.s.dot(f.n).abs() < 1e-5 && f.t.dot(f.n).abs() < 1e-5);
             assert!((f.s.length() - 1.0).abs() < 1e-5 && (f.t.length() - 1.0).abs() < 1e-5);
-            let v = Vec3::new(0.2, -0.5, 0.7);
+            let v = Vec3A::new(0.2, -0.5, 0.7);
             assert!((f.to_world(f.to_local(v)) - v).length() < 1e-5);
         }
     }
 
     #[test]
     fn refraction_obeys_snell_and_fresnel_is_bounded() {
-        let n = Vec3::Z;
+        let n = Vec3A::Z;
         for &eta in &[1.0001f32, 1.33, 1.6, 2.4, 10.0, 1.0 / 1.6] {
             for k in 1..50 {
                 let cos_i = k as f32 / 50.0;
-                let w = Vec3::new((1.0 - cos_i * cos_i).sqrt(), 0.0, cos_i);
+                let w = Vec3A::new((1.0 - cos_i * cos_i).sqrt(), 0.0, cos_i);
                 let f = fresnel_dielectric(cos_i, eta);
                 assert!((0.0..=1.0).contains(&f), "F={f}");
                 match refract(w, n, eta) {

@@ -10,7 +10,7 @@
 
 use crate::light::{Emission, Light, LightSample, Target};
 use crate::scene::{Intersection, Scene};
-use glam::Vec3;
+use glam::Vec3A;
 use std::cell::{Cell, RefCell};
 use std::collections::BTreeSet;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -28,8 +28,8 @@ pub enum Side {
 pub struct LightEnd {
     pub light: u32,
     pub pick: f32,
-    pub point: Vec3,
-    pub normal: Vec3,
+    pub point: Vec3A,
+    pub normal: Vec3A,
     pub infinite: bool,
 }
 
@@ -60,7 +60,7 @@ pub enum Event {
     /// joined vertices (for merges, the light vertex and the camera vertex it was merged at; for
     /// s = 0 and s = 1, the point on the light). `end` is the light end for s = 0 and s = 1. `pixel`
     /// is the film index y·width + x.
-    Joined { join: Join, s: u32, t: u32, light_point: Vec3, camera_point: Vec3, end: Option<LightEnd>, weight: f32, value: Vec3, pixel: u32 },
+    Joined { join: Join, s: u32, t: u32, light_point: Vec3A, camera_point: Vec3A, end: Option<LightEnd>, weight: f32, value: Vec3A, pixel: u32 },
 }
 
 /// Recorders active in this process (threads that record); 0 makes every site a no-op.
@@ -161,7 +161,7 @@ pub fn vertex(scene: &Scene, side: Side, hit: &Intersection) {
 /// Records a camera-side technique's contribution (its pixel is the item being rendered).
 #[inline]
 #[allow(clippy::too_many_arguments)]
-pub fn camera_join(join: Join, s: u32, t: u32, light_point: Vec3, camera_point: Vec3, end: Option<LightEnd>, weight: f32, value: Vec3) {
+pub fn camera_join(join: Join, s: u32, t: u32, light_point: Vec3A, camera_point: Vec3A, end: Option<LightEnd>, weight: f32, value: Vec3A) {
     record(|| {
         let pixel = current_item().unwrap_or(0) as u32;
         Event::Joined { join, s, t, light_point, camera_point, end, weight, value, pixel }
@@ -183,7 +183,7 @@ pub fn light_start(light: &Light, index: usize, pick: f32, em: &Emission) {
 /// light end is drawn two scene radii away).
 #[inline]
 #[allow(clippy::too_many_arguments)]
-pub fn background_hit(scene: &Scene, bg: u32, from: Vec3, dir: Vec3, t: u32, weight: f32, value: Vec3) {
+pub fn background_hit(scene: &Scene, bg: u32, from: Vec3A, dir: Vec3A, t: u32, weight: f32, value: Vec3A) {
     if enabled() {
         let far = from + dir * (2.0 * scene.bound_radius);
         let end = LightEnd { light: bg, pick: scene.light_pmf(bg), point: far, normal: -dir, infinite: true };
@@ -193,7 +193,7 @@ pub fn background_hit(scene: &Scene, bg: u32, from: Vec3, dir: Vec3, t: u32, wei
 
 /// Records s = 0 on the surface of light `light` at `hit`.
 #[inline]
-pub fn emitter_hit(scene: &Scene, light: u32, hit: &Intersection, t: u32, weight: f32, value: Vec3) {
+pub fn emitter_hit(scene: &Scene, light: u32, hit: &Intersection, t: u32, weight: f32, value: Vec3A) {
     if enabled() {
         let end = LightEnd { light, pick: scene.light_pmf(light), point: hit.p, normal: hit.ng, infinite: false };
         camera_join(Join::EmitterHit, 0, t, hit.p, hit.p, Some(end), weight, value);
@@ -203,7 +203,7 @@ pub fn emitter_hit(scene: &Scene, light: u32, hit: &Intersection, t: u32, weight
 /// The light end of a light sample `ls` of light `light` (chosen with probability `pick`) taken
 /// from `x`: the sampled point, or for an infinite light a point two scene radii toward it.
 #[must_use]
-pub fn light_sample_end(scene: &Scene, light: usize, pick: f32, x: Vec3, ls: &LightSample) -> LightEnd {
+pub fn light_sample_end(scene: &Scene, light: usize, pick: f32, x: Vec3A, ls: &LightSample) -> LightEnd {
     let (point, normal, infinite) = match ls.target {
         Target::Surface { p, n, .. } => (p, n, false),
         Target::Point(p) => (p, -ls.wi, false),

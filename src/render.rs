@@ -14,7 +14,7 @@ use crate::options::{OptionSpec, Options};
 use crate::rng::Rng;
 use crate::sampling::Heuristic;
 use crate::scene::{take_ray_count, Scene};
-use glam::{UVec2, Vec3};
+use glam::{UVec2, Vec3A};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
@@ -142,7 +142,7 @@ pub const DOMAIN_LIGHT: u64 = 2;
 /// Invalid (non-finite or negative) estimates are dropped and counted in `frame.rejected`.
 pub fn for_each_pixel<F>(settings: &Settings, iteration: u32, frame: &mut Frame, f: F)
 where
-    F: Fn(UVec2, &mut Rng) -> Vec3 + Sync,
+    F: Fn(UVec2, &mut Rng) -> Vec3A + Sync,
 {
     for_each_pixel_splatting(settings, iteration, frame, || (), |px, rng, _, _| f(px, rng));
 }
@@ -156,7 +156,7 @@ where
 pub fn for_each_pixel_splatting<S, I, F>(settings: &Settings, iteration: u32, frame: &mut Frame, init: I, f: F)
 where
     I: Fn() -> S + Sync,
-    F: Fn(UVec2, &mut Rng, &mut Splats, &mut S) -> Vec3 + Sync,
+    F: Fn(UVec2, &mut Rng, &mut Splats, &mut S) -> Vec3A + Sync,
 {
     let width = frame.width;
     let band = Splats::band_pixels(frame);
@@ -201,7 +201,7 @@ const SPLAT_BANDS: usize = 16;
 /// tracing's time while the other threads waited.)
 #[derive(Debug)]
 pub struct Splats {
-    items: Vec<(u32, Vec3)>,
+    items: Vec<(u32, Vec3A)>,
     /// After [`Splats::finish`]: band `b`'s splats are `items[starts[b]..starts[b + 1]]`.
     starts: [u32; SPLAT_BANDS + 1],
     band_pixels: u32,
@@ -225,7 +225,7 @@ impl Splats {
 
     /// Adds `value` to pixel `pixel`; invalid values are counted and dropped.
     #[inline]
-    pub fn add(&mut self, pixel: u32, value: Vec3) {
+    pub fn add(&mut self, pixel: u32, value: Vec3A) {
         if valid_sample(value) {
             self.items.push((pixel, value));
         } else {
@@ -245,7 +245,7 @@ impl Splats {
             next[b] = self.starts[b];
         }
         if counts.iter().filter(|&&c| c > 0).count() > 1 {
-            let mut sorted = vec![(0, Vec3::ZERO); self.items.len()];
+            let mut sorted = vec![(0, Vec3A::ZERO); self.items.len()];
             for &(p, v) in &self.items {
                 let b = self.band(p);
                 sorted[next[b] as usize] = (p, v);
@@ -474,18 +474,18 @@ mod tests {
         let mut frame = Frame::new(7, 5);
         let band = Splats::band_pixels(&frame);
         let mut rng = Rng::for_item(1, 2, 3, 4);
-        let mut serial = vec![Vec3::ZERO; 35];
+        let mut serial = vec![Vec3A::ZERO; 35];
         let lists: Vec<Splats> = (0..5)
             .map(|_| {
                 let mut s = Splats::new(band);
                 for _ in 0..200 {
                     let p = (rng.uniform() * 35.0) as u32 % 35;
                     // Values of very different sizes, so that the order of the additions shows.
-                    let v = Vec3::splat(rng.uniform() * 10f32.powi((rng.uniform() * 12.0) as i32 - 6));
+                    let v = Vec3A::splat(rng.uniform() * 10f32.powi((rng.uniform() * 12.0) as i32 - 6));
                     s.add(p, v);
                     serial[p as usize] += v;
                 }
-                s.add(3, Vec3::NAN);
+                s.add(3, Vec3A::NAN);
                 let s = s.finish();
                 for b in 0..SPLAT_BANDS {
                     for &(p, _) in &s.items[s.starts[b] as usize..s.starts[b + 1] as usize] {

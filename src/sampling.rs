@@ -2,15 +2,15 @@
 //! normal (or the lobe axis). Every pair has a χ² test in `tests/engine_sampling.rs`.
 
 use crate::math::sin_cos_turns;
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3A};
 use std::f32::consts::{FRAC_1_PI, PI};
 
 /// Cosine-weighted hemisphere (Malley's method: a uniform point on the disk, lifted to the
 /// hemisphere: z = √(1 − r²), with r² = u₁ as [`sample_uniform_disk`] makes it).
 #[must_use]
-pub fn sample_cos_hemisphere(u: Vec2) -> Vec3 {
+pub fn sample_cos_hemisphere(u: Vec2) -> Vec3A {
     let d = sample_uniform_disk(u);
-    Vec3::new(d.x, d.y, (1.0 - u.x).max(0.0).sqrt())
+    Vec3A::new(d.x, d.y, (1.0 - u.x).max(0.0).sqrt())
 }
 
 /// Solid-angle density of [`sample_cos_hemisphere`]: cos θ / π (0 below the horizon).
@@ -21,11 +21,11 @@ pub fn cos_hemisphere_pdf(cos_theta: f32) -> f32 {
 
 /// Uniform direction on the unit sphere.
 #[must_use]
-pub fn sample_uniform_sphere(u: Vec2) -> Vec3 {
+pub fn sample_uniform_sphere(u: Vec2) -> Vec3A {
     let z = 1.0 - 2.0 * u.x;
     let r = (1.0 - z * z).max(0.0).sqrt();
     let (s, c) = sin_cos_turns(u.y); // φ = 2π u.y
-    Vec3::new(r * c, r * s, z)
+    Vec3A::new(r * c, r * s, z)
 }
 
 /// Solid-angle density of [`sample_uniform_sphere`]: 1 / 4π.
@@ -62,11 +62,11 @@ pub fn sample_uniform_triangle(u: Vec2) -> Vec2 {
 /// The Phong lobe cos^n α about the local z axis, importance-sampled exactly:
 /// cos α = u^(1/(n+1)) (Lafortune & Willems 1994).
 #[must_use]
-pub fn sample_phong_lobe(u: Vec2, exponent: f32) -> Vec3 {
+pub fn sample_phong_lobe(u: Vec2, exponent: f32) -> Vec3A {
     let cos_a = u.x.powf(1.0 / (exponent + 1.0));
     let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
     let (s, c) = sin_cos_turns(u.y); // φ = 2π u.y
-    Vec3::new(sin_a * c, sin_a * s, cos_a)
+    Vec3A::new(sin_a * c, sin_a * s, cos_a)
 }
 
 /// Solid-angle density of [`sample_phong_lobe`]: (n + 1)/(2π) cos^n α (0 where cos α ≤ 0).

@@ -9,9 +9,9 @@ use crate::geometry::{
     NO_PRIM,
 };
 use crate::light::{Light, Target};
-use crate::math::offset_ray_origin;
+use crate::math::{offset_ray_origin, unit};
 use crate::sampling::Distribution1D;
-use glam::{Vec3, Vec3A};
+use glam::Vec3A;
 use std::cell::Cell;
 
 /// No light.
@@ -19,8 +19,8 @@ pub const NO_LIGHT: u32 = u32::MAX;
 
 #[derive(Clone, Copy, Debug)]
 pub enum Shape {
-    Triangle { p: [Vec3; 3] },
-    Sphere { centre: Vec3, radius: f32, inward: bool },
+    Triangle { p: [Vec3A; 3] },
+    Sphere { centre: Vec3A, radius: f32, inward: bool },
 }
 
 /// A primitive with its attributes.
@@ -38,7 +38,7 @@ impl Primitive {
     pub fn bounds(&self) -> Aabb {
         match self.shape {
             Shape::Triangle { p } => Aabb::EMPTY.grow(p[0]).grow(p[1]).grow(p[2]),
-            Shape::Sphere { centre, radius, .. } => Aabb { min: centre - Vec3::splat(radius), max: centre + Vec3::splat(radius) },
+            Shape::Sphere { centre, radius, .. } => Aabb { min: centre - Vec3A::splat(radius), max: centre + Vec3A::splat(radius) },
         }
     }
 }
@@ -46,26 +46,26 @@ impl Primitive {
 /// A point where a ray met a surface.
 #[derive(Clone, Copy, Debug)]
 pub struct Intersection {
-    pub p: Vec3,
+    pub p: Vec3A,
     /// Absolute error bound of `p`, per axis.
-    pub err: Vec3,
+    pub err: Vec3A,
     /// Geometric normal of the front side (the side light is emitted to, the side a one-sided
     /// surface reflects on).
-    pub ng: Vec3,
+    pub ng: Vec3A,
     /// Shading normal, on the same side as `ng`.
-    pub ns: Vec3,
+    pub ns: Vec3A,
     pub t: f32,
     pub prim: u32,
     pub material: u32,
     pub light: u32,
     /// Unit direction back along the ray.
-    pub wo: Vec3,
+    pub wo: Vec3A,
 }
 
 impl Intersection {
     /// A ray leaving this point in direction `d`.
     #[must_use]
-    pub fn spawn(&self, d: Vec3) -> Ray {
+    pub fn spawn(&self, d: Vec3A) -> Ray {
         let o = offset_ray_origin(self.p, self.err, self.ng, d);
         Ray { o, d, t_max: f32::INFINITY, skip: [self.prim, NO_PRIM] }
     }
@@ -73,7 +73,7 @@ impl Intersection {
     /// The geometric normal on the side of `wo`, the side the point is seen from.
     #[must_use]
     #[inline]
-    pub fn facing_normal(&self) -> Vec3 {
+    pub fn facing_normal(&self) -> Vec3A {
         if self.wo.dot(self.ng) >= 0.0 { self.ng } else { -self.ng }
     }
 
@@ -213,18 +213,18 @@ pub struct Scene {
     /// Index of the background light, if any.
     pub background: Option<u32>,
     pub bounds: Aabb,
-    pub bound_centre: Vec3,
+    pub bound_centre: Vec3A,
     pub bound_radius: f32,
     pub info: SceneInfo,
     /// Default maximum path length from the scene file.
     pub max_length: Option<u32>,
     /// The exact value of every pixel, where the scene file gives one (furnace scenes): references
     /// and benchmarks use it instead of a rendered reference.
-    pub analytic: Option<Vec3>,
+    pub analytic: Option<Vec3A>,
     prims: Vec<Primitive>,
     /// Unit geometric normal of each triangle (zero for spheres), computed once.
-    geometric_normals: Vec<Vec3>,
-    normals: Vec<[Vec3; 3]>,
+    geometric_normals: Vec<Vec3A>,
+    normals: Vec<[Vec3A; 3]>,
     bvh: Bvh,
     /// Where rays skip the BVH: every triangle in packets, and the other primitives' indices.
     direct: Direct,
@@ -240,11 +240,11 @@ pub struct Scene {
 #[derive(Clone, Debug)]
 struct EmptyBall {
     prim: u32,
-    centre: Vec3,
+    centre: Vec3A,
     radius: f32,
     /// `n · x = d`, with the centre in front: the triangles' planes that pass within
     /// `radius + eps` of the centre (a floor the sphere rests on).
-    planes: Vec<(Vec3, f32)>,
+    planes: Vec<(Vec3A, f32)>,
     eps: f32,
 }
 
@@ -271,7 +271,7 @@ fn empty_balls(prims: &[Primitive], materials: &[Material], eps: f32) -> Vec<Emp
         if !glass(prim) || balls.len() == BALLS_MAX {
             continue;
         }
-        let mut planes: Vec<(Vec3, f32)> = Vec::new();
+        let mut planes: Vec<(Vec3A, f32)> = Vec::new();
         let mut empty = true;
         for (j, other) in prims.iter().enumerate() {
             if !empty {
@@ -348,7 +348,7 @@ impl Direct {
         let mut triangles = Vec::new();
         let mut inner = Vec::new();
         let mut spheres = Vec::new();
-        let mut planes: Vec<(Vec3, f32)> = Vec::new();
+        let mut planes: Vec<(Vec3A, f32)> = Vec::new();
         // (primitive, plane) of every hull face.
         let mut faces: Vec<(usize, usize)> = Vec::new();
         for (i, prim) in prims.iter().enumerate() {
@@ -403,7 +403,7 @@ impl Direct {
 /// largest coordinate: the rounding of the barycentric point, γ₇ of it (pbrt-v3 eq. 3.12), and of a
 /// sphere's point, below γ₇ too (pbrt-v3 §3.9.4), at most √3 times that again along the normal from
 /// the offset, and its bump of one ulp.
-fn surfaces_inside(prims: &[Primitive], planes: &[(Vec3, f32)], eps: f32) -> bool {
+fn surfaces_inside(prims: &[Primitive], planes: &[(Vec3A, f32)], eps: f32) -> bool {
     let bounds = prims.iter().fold(Aabb::EMPTY, |b, p| b.union(p.bounds()));
     let coord = bounds.min.abs().max(bounds.max.abs()).max_element();
     let mut outside = 0.0f32;
@@ -420,14 +420,14 @@ fn surfaces_inside(prims: &[Primitive], planes: &[(Vec3, f32)], eps: f32) -> boo
 }
 
 /// The plane `n · x = d` of triangle `p` (unit `n`, the winding's side), if it is not degenerate.
-fn triangle_plane(p: [Vec3; 3]) -> Option<(Vec3, f32)> {
+fn triangle_plane(p: [Vec3A; 3]) -> Option<(Vec3A, f32)> {
     let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
-    (n != Vec3::ZERO).then(|| (n, n.dot(p[0])))
+    (n != Vec3A::ZERO).then(|| (n, n.dot(p[0])))
 }
 
 /// The plane `n · x = d` of triangle `p`, oriented so that every primitive lies on its front
 /// (within `eps`), if one orientation does: then the triangle is a hull face.
-fn hull_plane(prims: &[Primitive], p: [Vec3; 3], eps: f32) -> Option<(Vec3, f32)> {
+fn hull_plane(prims: &[Primitive], p: [Vec3A; 3], eps: f32) -> Option<(Vec3A, f32)> {
     let (n, d) = triangle_plane(p)?;
     let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
     for prim in prims {
@@ -459,15 +459,15 @@ pub struct SceneBuilder {
     pub materials: Vec<Material>,
     pub prims: Vec<Primitive>,
     /// Emission radiance per primitive index (zero = not emissive).
-    pub emission: Vec<Vec3>,
-    pub normals: Vec<[Vec3; 3]>,
+    pub emission: Vec<Vec3A>,
+    pub normals: Vec<[Vec3A; 3]>,
     pub lights: Vec<Light>,
     pub max_length: Option<u32>,
-    pub analytic: Option<Vec3>,
+    pub analytic: Option<Vec3A>,
 }
 
 impl SceneBuilder {
-    pub fn add(&mut self, shape: Shape, material: u32, emission: Vec3, normals: Option<[Vec3; 3]>) {
+    pub fn add(&mut self, shape: Shape, material: u32, emission: Vec3A, normals: Option<[Vec3A; 3]>) {
         let n = match normals {
             Some(n) => {
                 self.normals.push(n);
@@ -484,10 +484,10 @@ impl SceneBuilder {
         let bounds_list: Vec<Aabb> = self.prims.iter().map(Primitive::bounds).collect();
         let bvh = Bvh::build(&bounds_list);
         let mut prims: Vec<Primitive> = bvh.order.iter().map(|&i| self.prims[i as usize]).collect();
-        let emission: Vec<Vec3> = bvh.order.iter().map(|&i| self.emission[i as usize]).collect();
+        let emission: Vec<Vec3A> = bvh.order.iter().map(|&i| self.emission[i as usize]).collect();
         let bounds = bounds_list.iter().fold(Aabb::EMPTY, |a, b| a.union(*b));
         let (bound_centre, bound_radius) = if bounds.is_empty() {
-            (Vec3::ZERO, 1.0)
+            (Vec3A::ZERO, 1.0)
         } else {
             (bounds.centre(), (0.5 * bounds.extent().length()).max(1e-6) * 1.0001)
         };
@@ -503,7 +503,7 @@ impl SceneBuilder {
                 lights.push(match prim.shape {
                     Shape::Triangle { p } => {
                         let c = (p[1] - p[0]).cross(p[2] - p[0]);
-                        Light::Triangle { prim: i as u32, p, n: c.normalize(), area: 0.5 * c.length(), radiance: e }
+                        Light::Triangle { prim: i as u32, p, n: unit(c), area: 0.5 * c.length(), radiance: e }
                     }
                     Shape::Sphere { centre, radius, inward } => {
                         Light::Sphere { prim: i as u32, centre, radius, inward, radiance: e }
@@ -539,8 +539,8 @@ impl SceneBuilder {
         let geometric_normals = prims
             .iter()
             .map(|p| match p.shape {
-                Shape::Triangle { p: v } => (v[1] - v[0]).cross(v[2] - v[0]).normalize(),
-                Shape::Sphere { .. } => Vec3::ZERO,
+                Shape::Triangle { p: v } => unit((v[1] - v[0]).cross(v[2] - v[0])),
+                Shape::Sphere { .. } => Vec3A::ZERO,
             })
             .collect();
         let direct = if bvh.brute_force { Direct::new(&prims, bound_radius) } else { Direct::default() };
@@ -750,7 +750,7 @@ impl Scene {
                 let ns = if pr.normals != u32::MAX {
                     let n = self.normals[pr.normals as usize];
                     let ns = (bary[0] * n[0] + bary[1] * n[1] + bary[2] * n[2]).normalize_or_zero();
-                    if ns == Vec3::ZERO {
+                    if ns == Vec3A::ZERO {
                         ng
                     } else {
                         // With vertex normals the shading normal defines the front side (pbrt-v3).
@@ -766,7 +766,7 @@ impl Scene {
             }
             Shape::Sphere { centre, radius, inward } => {
                 let (p, err) = sphere_point(ray, t, centre, radius);
-                let n = ((p - centre) / radius).normalize();
+                let n = unit((p - centre) / radius);
                 let n = if inward { -n } else { n };
                 (p, err, n, n)
             }
@@ -783,7 +783,7 @@ impl Scene {
             // Between two points inside the hull no hull face can be in the way. An end on a
             // primitive (named in `skip`) is inside where every surface is.
             let d = &self.direct;
-            let in_hull = |p: Vec3, on: u32| (d.surfaces_inside && on != NO_PRIM) || d.hull.contains(p, d.hull_eps);
+            let in_hull = |p: Vec3A, on: u32| (d.surfaces_inside && on != NO_PRIM) || d.hull.contains(p, d.hull_eps);
             let inside = ray.t_max.is_finite() && !d.hull.is_empty() && in_hull(ray.o, ray.skip[0]) && in_hull(ray.o + ray.d * ray.t_max, ray.skip[1]);
             let packets = if inside { &d.inner_packets } else { &d.packets };
             return d.spheres.iter().any(|&i| self.hit_primitive(ray, &mut sh, i as usize, ray.t_max).is_some())
@@ -794,7 +794,7 @@ impl Scene {
 
     /// Whether the light sample's `target` (reached from `from` along `wi`) is visible: a shadow ray.
     #[must_use]
-    pub fn unoccluded(&self, from: &Intersection, wi: Vec3, target: &Target) -> bool {
+    pub fn unoccluded(&self, from: &Intersection, wi: Vec3A, target: &Target) -> bool {
         match *target {
             Target::Surface { p, err, n, prim } => {
                 let o = offset_ray_origin(from.p, from.err, from.ng, p - from.p);
@@ -813,7 +813,7 @@ impl Scene {
     /// `skip`, which the endpoints lie on: points computed on them, as `Intersection::p`, moved
     /// off them by `offset_ray_origin` or not; `NO_PRIM` for an end on none).
     #[must_use]
-    pub fn segment_clear(&self, a: Vec3, b: Vec3, skip: [u32; 2]) -> bool {
+    pub fn segment_clear(&self, a: Vec3A, b: Vec3A, skip: [u32; 2]) -> bool {
         let v = b - a;
         let len = v.length();
         if !(len > 0.0) {

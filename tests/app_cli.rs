@@ -35,11 +35,11 @@ fn interrupted_render_keeps_its_work() {
 #[test]
 fn image_formats_round_trip_and_compare() {
     use cesta::film::{compare, Image};
-    use glam::Vec3;
+    use glam::Vec3A;
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("cesta-images-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let (w, h) = (7u32, 5u32);
-    let pixels: Vec<Vec3> = (0..w * h).map(|i| Vec3::new(i as f32 / 40.0, 0.5 + (i % 3) as f32 * 0.1, 2.5 * (i % 2) as f32)).collect();
+    let pixels: Vec<Vec3A> = (0..w * h).map(|i| Vec3A::new(i as f32 / 40.0, 0.5 + (i % 3) as f32 * 0.1, 2.5 * (i % 2) as f32)).collect();
     let img = Image { width: w, height: h, pixels };
     for ext in ["pfm", "exr"] {
         let p = dir.join(format!("a.{ext}"));
@@ -57,14 +57,14 @@ fn image_formats_round_trip_and_compare() {
         }
     }
     // A constant offset of 0.25 in every channel: RMSE 0.25, means differ by 0.25.
-    let shifted = Image { pixels: img.pixels.iter().map(|p| *p + Vec3::splat(0.25)).collect(), ..img.clone() };
+    let shifted = Image { pixels: img.pixels.iter().map(|p| *p + Vec3A::splat(0.25)).collect(), ..img.clone() };
     let c = compare(&shifted, &img).unwrap();
     assert!((c.rmse - 0.25).abs() < 1e-6, "{}", c.rmse);
-    assert!(((c.mean_a - c.mean_b) - Vec3::splat(0.25)).abs().max_element() < 1e-5);
+    assert!(((c.mean_a - c.mean_b) - Vec3A::splat(0.25)).abs().max_element() < 1e-5);
     let out = Command::new(env!("CARGO_BIN_EXE_cesta")).arg("compare").arg(dir.join("a.pfm")).arg(dir.join("a.exr")).output().unwrap();
     assert!(out.status.success());
     assert!(String::from_utf8_lossy(&out.stdout).contains("rmse       0.000000"), "{}", String::from_utf8_lossy(&out.stdout));
-    let small = Image { width: 1, height: 1, pixels: vec![Vec3::ONE] };
+    let small = Image { width: 1, height: 1, pixels: vec![Vec3A::ONE] };
     assert!(compare(&small, &img).is_err(), "images of different sizes cannot be compared");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -315,7 +315,7 @@ fn estimate_wrong(x: &[f64], kind: u32) -> Vec<f64> {
     let mut sum = [0.0; 3];
     for p in &photons {
         // The stored photon as the renderer decodes it.
-        let ph = cesta::chapters::photons::Photon::new(glam::Vec3::ZERO, glam::Vec3::new(p[1] as f32, p[2] as f32, p[3] as f32), glam::Vec3::new(p[4] as f32, p[5] as f32, p[6] as f32), p[7] as u32);
+        let ph = cesta::chapters::photons::Photon::new(glam::Vec3A::ZERO, glam::Vec3A::new(p[1] as f32, p[2] as f32, p[3] as f32), glam::Vec3A::new(p[4] as f32, p[5] as f32, p[6] as f32), p[7] as u32);
         let (from, flux) = (ph.from_direction(), ph.flux());
         if f64::from(ph.segments) > max {
             continue;
@@ -475,7 +475,7 @@ fn the_hand_out_keeps_no_solution_line() {
     }
     // Lines that give nothing away: a sum set to zero, and the form w = 1 / (w_light + 1 + w_camera)
     // that the weights' doc comments state (the exercises are what goes into w_light and w_camera).
-    for common in ["let mut sum = Vec3::ZERO;", "1.0 / (w_light + 1.0 + w_camera)"] {
+    for common in ["let mut sum = Vec3A::ZERO;", "1.0 / (w_light + 1.0 + w_camera)"] {
         solution_lines.remove(common);
     }
     assert!(solution_lines.len() > 30, "only {} solution lines found", solution_lines.len());

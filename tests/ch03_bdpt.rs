@@ -84,7 +84,7 @@ fn technique_images_sum_to_the_full_image() {
         let max_length = 5;
         let base = Settings { max_length, seed: 9, ..Settings::default() };
         let full = render_settings(&scene, "bdpt", 2, &base, &Options::new(), 0);
-        let mut sum = vec![glam::Vec3::ZERO; full.pixels.len()];
+        let mut sum = vec![glam::Vec3A::ZERO; full.pixels.len()];
         let mut raw_sum = sum.clone();
         for k in 1..=max_length {
             for s in 0..=k {

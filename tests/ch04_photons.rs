@@ -5,7 +5,7 @@ mod common;
 use cesta::chapters::photons::{decode_rgbe, emit_photon, encode_direction, encode_rgbe, fast_atan2, trace_map, trace_paths, trace_photon_maps, MapKind, Photon, PhotonSettings};
 use cesta::rng::Rng;
 use common::*;
-use glam::Vec3;
+use glam::Vec3A;
 
 #[test]
 fn photon_record_is_20_bytes_and_its_errors_are_bounded() {
@@ -14,33 +14,33 @@ fn photon_record_is_20_bytes_and_its_errors_are_bounded() {
     let mut worst_angle = 0.0f32;
     for _ in 0..200_000 {
         let d = cesta::sampling::sample_uniform_sphere(rng.uniform2());
-        let p = Photon::new(Vec3::new(1.0, -2.0, 3.5), d, Vec3::ONE, 1);
+        let p = Photon::new(Vec3A::new(1.0, -2.0, 3.5), d, Vec3A::ONE, 1);
         let back = p.from_direction();
         assert!((back.length() - 1.0).abs() < 1e-5);
         let angle = back.dot(d).clamp(-1.0, 1.0).acos();
         worst_angle = worst_angle.max(angle);
         assert!(angle <= Photon::MAX_DIRECTION_ERROR + 1e-4, "{d}: decoded {back}, {angle} rad off");
-        assert_eq!(p.position(), Vec3::new(1.0, -2.0, 3.5));
+        assert_eq!(p.position(), Vec3A::new(1.0, -2.0, 3.5));
     }
     // The bound is nearly reached: it is not loose.
     assert!(worst_angle > 0.8 * Photon::MAX_DIRECTION_ERROR, "worst {worst_angle}");
     // Exact directions at the poles and along the axes.
-    for d in [Vec3::Z, -Vec3::Z, Vec3::X, -Vec3::Y] {
-        let back = Photon::new(Vec3::ZERO, d, Vec3::ONE, 1).from_direction();
+    for d in [Vec3A::Z, -Vec3A::Z, Vec3A::X, -Vec3A::Y] {
+        let back = Photon::new(Vec3A::ZERO, d, Vec3A::ONE, 1).from_direction();
         assert!(back.dot(d) > (Photon::MAX_DIRECTION_ERROR).cos() - 1e-4, "{d} → {back}");
     }
     let mut worst_rel = 0.0f32;
     for _ in 0..200_000 {
         let magnitude = 10f32.powf(rng.uniform() * 40.0 - 20.0);
-        let c = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * magnitude;
+        let c = Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) * magnitude;
         let back = decode_rgbe(encode_rgbe(c));
         let err = (back - c).abs().max_element() / c.max_element();
         worst_rel = worst_rel.max(err);
         assert!(err <= 1.0 / 256.0 + 1e-6, "{c} → {back}: {err} of the largest channel");
     }
     assert!(worst_rel > 0.5 / 256.0, "worst {worst_rel}");
-    assert_eq!(decode_rgbe(encode_rgbe(Vec3::ZERO)), Vec3::ZERO);
-    assert_eq!(decode_rgbe(encode_rgbe(Vec3::new(-1.0, f32::NAN, 0.0))), Vec3::ZERO);
+    assert_eq!(decode_rgbe(encode_rgbe(Vec3A::ZERO)), Vec3A::ZERO);
+    assert_eq!(decode_rgbe(encode_rgbe(Vec3A::new(-1.0, f32::NAN, 0.0))), Vec3A::ZERO);
 }
 
 /// With lights chosen by power and emission sampled by the lights' own distributions, every photon
@@ -97,7 +97,7 @@ fn russian_roulette_keeps_the_flux() {
         let phi = 4.0 * std::f32::consts::PI;
         for p in &map.photons {
             let f = p.flux();
-            assert!((f - Vec3::splat(phi)).abs().max_element() <= phi / 256.0, "{f}");
+            assert!((f - Vec3A::splat(phi)).abs().max_element() <= phi / 256.0, "{f}");
         }
         let n = map.emitted as f64;
         let a = a as f64;

@@ -6,31 +6,31 @@ use cesta::chapters::kdtree::{left_subtree_size, KdTree};
 use cesta::hashgrid::HashGrid;
 use cesta::chapters::photons::Photon;
 use cesta::rng::Rng;
-use glam::Vec3;
+use glam::Vec3A;
 
-fn photon(p: Vec3) -> Photon {
-    Photon::new(p, Vec3::Z, Vec3::ONE, 1)
+fn photon(p: Vec3A) -> Photon {
+    Photon::new(p, Vec3A::Z, Vec3A::ONE, 1)
 }
 
 /// Point sets of different shapes.
-fn sets(rng: &mut Rng) -> Vec<(String, Vec<Vec3>)> {
+fn sets(rng: &mut Rng) -> Vec<(String, Vec<Vec3A>)> {
     let mut out = Vec::new();
-    let r3 = |rng: &mut Rng| Vec3::new(rng.uniform(), rng.uniform(), rng.uniform());
+    let r3 = |rng: &mut Rng| Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform());
     for n in 1..=40 {
         out.push((format!("random {n}"), (0..n).map(|_| r3(rng)).collect()));
     }
     for n in [100, 1000, 4097] {
         out.push((format!("random {n}"), (0..n).map(|_| r3(rng)).collect()));
     }
-    out.push(("all the same point".into(), vec![Vec3::splat(0.25); 37]));
-    out.push(("three distinct points".into(), (0..200).map(|i| Vec3::splat([0.1, 0.5, 0.9][i % 3])).collect()));
-    out.push(("one plane".into(), (0..500).map(|_| { let v = r3(rng); Vec3::new(v.x, v.y, 0.5) }).collect()));
-    out.push(("one line".into(), (0..500).map(|_| Vec3::new(0.3, 0.3, rng.uniform())).collect()));
-    out.push(("a grid (many ties)".into(), (0..512).map(|i| Vec3::new((i % 8) as f32, ((i / 8) % 8) as f32, (i / 64) as f32) * 0.125).collect()));
+    out.push(("all the same point".into(), vec![Vec3A::splat(0.25); 37]));
+    out.push(("three distinct points".into(), (0..200).map(|i| Vec3A::splat([0.1, 0.5, 0.9][i % 3])).collect()));
+    out.push(("one plane".into(), (0..500).map(|_| { let v = r3(rng); Vec3A::new(v.x, v.y, 0.5) }).collect()));
+    out.push(("one line".into(), (0..500).map(|_| Vec3A::new(0.3, 0.3, rng.uniform())).collect()));
+    out.push(("a grid (many ties)".into(), (0..512).map(|i| Vec3A::new((i % 8) as f32, ((i / 8) % 8) as f32, (i / 64) as f32) * 0.125).collect()));
     out
 }
 
-fn brute(points: &[Vec3], x: Vec3) -> Vec<f32> {
+fn brute(points: &[Vec3A], x: Vec3A) -> Vec<f32> {
     let mut d: Vec<f32> = points.iter().map(|p| (*p - x).length_squared()).collect();
     d.sort_by(f32::total_cmp);
     d
@@ -86,8 +86,8 @@ fn nearest_and_within_match_brute_force() {
         for q in 0..30 {
             // Queries near the points, far away, and exactly on a point.
             let x = match q % 3 {
-                0 => Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()),
-                1 => Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 3.0 - 1.0,
+                0 => Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()),
+                1 => Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) * 3.0 - 1.0,
                 _ => pts[(rng.uniform() * pts.len() as f32) as usize % pts.len()],
             };
             let all = brute(&pts, x);
@@ -104,7 +104,7 @@ fn nearest_and_within_match_brute_force() {
                 }
             }
             // The nearest accepted photon: a third of them, chosen by position.
-            let accept = |p: Vec3| (p.x * 1000.0) as i32 % 3 == 0;
+            let accept = |p: Vec3A| (p.x * 1000.0) as i32 % 3 == 0;
             for max_r2 in [f32::INFINITY, 0.04, 1e-6] {
                 let expected = pts.iter().filter(|p| accept(**p)).map(|p| (*p - x).length_squared()).filter(|d| *d < max_r2).min_by(f32::total_cmp);
                 let got = tree.nearest_where(x, max_r2, |p| accept(p.position()));
@@ -149,10 +149,10 @@ fn nearest_and_within_match_brute_force() {
 fn hash_grid_looks_across_the_nearer_face() {
     // Radius ½: cells of side 1 from the origin, which the first item fixes at (0, 0, 0). Far
     // items make the hash table large, so the wrong neighbour's bucket does not hold the item too.
-    let mut items = vec![photon(Vec3::ZERO), photon(Vec3::new(1.000_000_2, 0.2, 0.2))];
-    items.extend((0..4096).map(|i| photon(Vec3::new(100.0 + (i % 16) as f32, 100.0 + (i / 16 % 16) as f32, 100.0 + (i / 256) as f32))));
+    let mut items = vec![photon(Vec3A::ZERO), photon(Vec3A::new(1.000_000_2, 0.2, 0.2))];
+    items.extend((0..4096).map(|i| photon(Vec3A::new(100.0 + (i % 16) as f32, 100.0 + (i / 16 % 16) as f32, 100.0 + (i / 256) as f32))));
     let grid = HashGrid::build(&items, 0.5);
-    let x = Vec3::new(0.500_000_3, 0.2, 0.2);
+    let x = Vec3A::new(0.500_000_3, 0.2, 0.2);
     let mut found = Vec::new();
     grid.within(x, |p, _| found.push(p.position()));
     assert_eq!(found, vec![items[1].position()], "the item {} away across the face", (items[1].position() - x).length());
@@ -169,11 +169,11 @@ fn hash_grid_is_exact_far_from_its_origin() {
     // is not zero either, which the first item fixes (it is the smallest corner).
     let grid_r = 0.37f32;
     let side = 2.0 * grid_r;
-    let origin = Vec3::new(0.1234, -0.4567, 0.789);
+    let origin = Vec3A::new(0.1234, -0.4567, 0.789);
     let mut items = vec![photon(origin)];
     let mut queries = Vec::new();
     for _ in 0..300 {
-        let cell = Vec3::new(3000.0 + (rng.uniform() * 64.0).floor(), 2000.0 + (rng.uniform() * 64.0).floor(), 5000.0 + (rng.uniform() * 64.0).floor());
+        let cell = Vec3A::new(3000.0 + (rng.uniform() * 64.0).floor(), 2000.0 + (rng.uniform() * 64.0).floor(), 5000.0 + (rng.uniform() * 64.0).floor());
         for &r in &[grid_r, 0.2, 0.03] {
             // Query points whose ball just touches a face of their cell, within a few rounding
             // steps of the cell coordinates, on the lower or the upper side of each axis.
@@ -181,10 +181,10 @@ fn hash_grid_is_exact_far_from_its_origin() {
                 let t = r / side + (rng.uniform() - 0.5) * 2e-3;
                 if rng.uniform() < 0.5 { t } else { 1.0 - t }
             };
-            let x = origin + (cell + Vec3::new(edge(), edge(), edge())) * side;
+            let x = origin + (cell + Vec3A::new(edge(), edge(), edge())) * side;
             for k in 0..27 {
-                let d = Vec3::new((k % 3) as f32 - 1.0, (k / 3 % 3) as f32 - 1.0, (k / 9) as f32 - 1.0);
-                let d = if d == Vec3::ZERO { Vec3::X } else { d.normalize() };
+                let d = Vec3A::new((k % 3) as f32 - 1.0, (k / 3 % 3) as f32 - 1.0, (k / 9) as f32 - 1.0);
+                let d = if d == Vec3A::ZERO { Vec3A::X } else { d.normalize() };
                 for scale in [0.9995f32, 0.99995, 1.00005, 1.0005] {
                     items.push(photon(x + d * (r * scale)));
                 }
@@ -207,9 +207,9 @@ fn hash_grid_is_exact_far_from_its_origin() {
 fn empty_tree_and_grid_answer_nothing() {
     let tree = KdTree::build(Vec::new());
     let mut out = Vec::new();
-    assert_eq!(tree.nearest(Vec3::ZERO, 5, 1.0, &mut out), 1.0);
+    assert_eq!(tree.nearest(Vec3A::ZERO, 5, 1.0, &mut out), 1.0);
     assert!(out.is_empty());
-    tree.within(Vec3::ZERO, 1.0, |_, _| panic!("nothing to find"));
-    assert!(tree.nearest_where(Vec3::ZERO, 1.0, |_| true).is_none());
-    HashGrid::<Photon>::build(&[], 0.1).within(Vec3::ZERO, |_, _| panic!("nothing to find"));
+    tree.within(Vec3A::ZERO, 1.0, |_, _| panic!("nothing to find"));
+    assert!(tree.nearest_where(Vec3A::ZERO, 1.0, |_| true).is_none());
+    HashGrid::<Photon>::build(&[], 0.1).within(Vec3A::ZERO, |_, _| panic!("nothing to find"));
 }

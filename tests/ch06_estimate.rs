@@ -8,7 +8,7 @@ use cesta::chapters::estimate::{radiance_estimate, EstimateOptions, SearchMap};
 use cesta::chapters::photons::{trace_map, MapKind, PhotonSettings};
 use cesta::geometry::Ray;
 use common::*;
-use glam::Vec3;
+use glam::Vec3A;
 
 const RHO: f32 = 0.5;
 
@@ -47,7 +47,7 @@ fn error(scene: &cesta::scene::Scene, photons: u64, k: usize, cone: Option<f32>)
     let n = 17;
     for i in 0..n {
         let x = 0.8 * i as f32 / (n - 1) as f32;
-        let hit = scene.intersect(&Ray::new(Vec3::new(x, 0.03, 1.0), Vec3::new(0.0, 0.0, -1.0))).expect("the plane");
+        let hit = scene.intersect(&Ray::new(Vec3A::new(x, 0.03, 1.0), Vec3A::new(0.0, 0.0, -1.0))).expect("the plane");
         let bsdf = Bsdf::new(&scene.materials[hit.material as usize], hit.ng, hit.ns, hit.wo).unwrap();
         let d2 = x * x + 0.03 * 0.03 + 1.0;
         let expected = RHO / std::f32::consts::PI * 1.0 / (d2 * d2.sqrt());

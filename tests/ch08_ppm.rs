@@ -7,7 +7,7 @@ use cesta::chapters::ppm::{radius2_schedule, update, MeasurementPoint, ALPHA};
 use cesta::render::Settings;
 use cesta::rng::Rng;
 use common::*;
-use glam::Vec3;
+use glam::Vec3A;
 
 #[test]
 fn radius_schedule_is_knaus_zwicker() {
@@ -31,8 +31,8 @@ fn radius_schedule_is_knaus_zwicker() {
 /// estimate τ / (π R² passes) must converge to ρ φ while R shrinks to zero.
 #[test]
 fn point_statistics_converge_for_a_constant_density() {
-    let hit = cesta::scene::Intersection { p: Vec3::ZERO, err: Vec3::ZERO, ng: Vec3::Z, ns: Vec3::Z, t: 1.0, prim: 0, material: 0, light: 0, wo: Vec3::Z };
-    let mut p = MeasurementPoint { pixel: 0, hit, weight: Vec3::ONE, r2: 1.0, n: 0.0, tau: Vec3::ZERO };
+    let hit = cesta::scene::Intersection { p: Vec3A::ZERO, err: Vec3A::ZERO, ng: Vec3A::Z, ns: Vec3A::Z, t: 1.0, prim: 0, material: 0, light: 0, wo: Vec3A::Z };
+    let mut p = MeasurementPoint { pixel: 0, hit, weight: Vec3A::ONE, r2: 1.0, n: 0.0, tau: Vec3A::ZERO };
     let (rho, phi) = (500.0f32, 2.0f32);
     let mut rng = Rng::new(1, 1);
     let passes = 20_000;
@@ -47,7 +47,7 @@ fn point_statistics_converge_for_a_constant_density() {
             }
             m += 1;
         }
-        update(&mut p, m as f32, Vec3::splat(phi * m as f32), ALPHA);
+        update(&mut p, m as f32, Vec3A::splat(phi * m as f32), ALPHA);
         if pass == passes {
             let l = p.tau.x / (std::f32::consts::PI * p.r2 * pass as f32);
             assert!((l - rho * phi).abs() < 0.03 * rho * phi, "estimate {l}, expected {}", rho * phi);

@@ -63,9 +63,9 @@ fn bpm_error_falls_with_iterations() {
 #[test]
 fn packed_records_round_trip() {
     use cesta::chapters::bpm::{pack_direction, pack_throughput, unpack_direction, unpack_throughput, MAX_MERGE_LENGTH};
-    use glam::Vec3;
+    use glam::Vec3A;
     let mut rng = cesta::rng::Rng::for_item(5, 0, 0, 0);
-    let mut dirs = vec![Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z, Vec3::new(1.0, 1.0, 0.0).normalize(), Vec3::new(-1.0, 0.0, -1.0).normalize(), Vec3::new(0.0, -1.0, -1e-7).normalize()];
+    let mut dirs = vec![Vec3A::X, -Vec3A::X, Vec3A::Y, -Vec3A::Y, Vec3A::Z, -Vec3A::Z, Vec3A::new(1.0, 1.0, 0.0).normalize(), Vec3A::new(-1.0, 0.0, -1.0).normalize(), Vec3A::new(0.0, -1.0, -1e-7).normalize()];
     for _ in 0..100_000 {
         dirs.push(cesta::sampling::sample_uniform_sphere(rng.uniform2()));
     }
@@ -75,7 +75,7 @@ fn packed_records_round_trip() {
 
     for k in -90..=90 {
         let scale = (k as f32).exp2();
-        let beta = Vec3::new(rng.uniform(), rng.uniform() * 0.1, 1.0) * scale * (1.0 + rng.uniform());
+        let beta = Vec3A::new(rng.uniform(), rng.uniform() * 0.1, 1.0) * scale * (1.0 + rng.uniform());
         let length = (k + 90) as u32 * 90 % (MAX_MERGE_LENGTH + 1);
         let bits = pack_throughput(beta, length);
         assert_eq!(bits >> 50, u64::from(length));
@@ -83,16 +83,16 @@ fn packed_records_round_trip() {
         let err = (back - beta).abs().max_element() / beta.max_element();
         assert!(err <= (-13.0f32).exp2(), "2^{k}: {beta} came back as {back}");
     }
-    assert_eq!(unpack_throughput(pack_throughput(Vec3::ZERO, 3)), Vec3::ZERO);
-    assert_eq!(pack_throughput(Vec3::ZERO, 3) >> 50, 3);
-    assert_eq!(pack_throughput(Vec3::ONE, MAX_MERGE_LENGTH) >> 50, u64::from(MAX_MERGE_LENGTH));
+    assert_eq!(unpack_throughput(pack_throughput(Vec3A::ZERO, 3)), Vec3A::ZERO);
+    assert_eq!(pack_throughput(Vec3A::ZERO, 3) >> 50, 3);
+    assert_eq!(pack_throughput(Vec3A::ONE, MAX_MERGE_LENGTH) >> 50, u64::from(MAX_MERGE_LENGTH));
     // What is not a valid throughput stays invalid, so the film still rejects what it adds.
-    for bad in [Vec3::new(f32::NAN, 1.0, 1.0), Vec3::new(1.0, f32::INFINITY, 0.0), Vec3::new(1.0, -0.5, 0.0), Vec3::splat(f32::MAX)] {
+    for bad in [Vec3A::new(f32::NAN, 1.0, 1.0), Vec3A::new(1.0, f32::INFINITY, 0.0), Vec3A::new(1.0, -0.5, 0.0), Vec3A::splat(f32::MAX)] {
         let bits = pack_throughput(bad, 7);
         assert!(!unpack_throughput(bits).is_finite(), "{bad} came back as {}", unpack_throughput(bits));
         assert_eq!(bits >> 50, 7);
     }
     // The largest valid exponent, just below 2^127.
-    let big = Vec3::new(1.5, 1.0, 0.25) * 2f32.powi(125);
+    let big = Vec3A::new(1.5, 1.0, 0.25) * 2f32.powi(125);
     assert!(((unpack_throughput(pack_throughput(big, 0)) - big).abs().max_element() / big.x) <= (-13.0f32).exp2());
 }

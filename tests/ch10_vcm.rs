@@ -118,7 +118,7 @@ fn recorded_vcm_weights_are_the_direct_weights_with_merges() {
                 let Some(path) = recorded_path(&mine, e) else { continue }; // a merge
                 let d = PathDensities { scene: &scene, path: &path, light_paths: n as f32 };
                 let k = d.k();
-                let pts: Vec<glam::Vec3> = path.surf.iter().map(|v| v.hit.p).collect();
+                let pts: Vec<glam::Vec3A> = path.surf.iter().map(|v| v.hit.p).collect();
                 if pts.windows(2).any(|w| (w[1] - w[0]).length() < 1e-2) {
                     continue; // corner paths depend on the ray offsets (tests/ch03_mis.rs)
                 }

@@ -63,7 +63,7 @@ fn camera_matches_the_reference_directions() {
         (Vec2::new(512.0, 0.0), [0.363474, 0.878479, 0.3101]),
     ] {
         let d = cam.direction(raster);
-        let e = glam::Vec3::from(dir);
+        let e = glam::Vec3A::from(dir);
         assert!((d - e).abs().max_element() < 2e-5, "raster {raster}: {d} vs {e}");
     }
     // Projection is the inverse of ray generation.

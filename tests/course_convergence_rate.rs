@@ -15,7 +15,7 @@ use std::time::Duration;
 fn slope(algo: &str, iterations: u32, options: &Options) -> f64 {
     let scene = load_str(&cesta::app::stress::diffuse_furnace(), Path::new("furnace.toml")).unwrap();
     let (w, h) = (scene.camera.width, scene.camera.height);
-    let exact = Image { width: w, height: h, pixels: vec![glam::Vec3::ONE; (w * h) as usize] };
+    let exact = Image { width: w, height: h, pixels: vec![glam::Vec3A::ONE; (w * h) as usize] };
     let settings = Settings { max_length: 40, seed: 9, ..Settings::default() };
     let a = cesta::chapters::find(algo).unwrap().build(&scene, &settings, options).unwrap();
     let mut points = Vec::new();

@@ -53,7 +53,7 @@ fn the_pool_floor_shows_a_net_of_caustic_lines_and_bdpt_shows_none() {
     let bdpt = render_settings(&scene, "bdpt", 2, &settings, &Options::new(), 0);
     // Photon mapping's full images, where the net must show too.
     let others: Vec<(&str, cesta::film::Image)> = vec![("vcm", render_settings(&scene, "vcm", 4, &settings, &Options::new(), 0)), ("ppm", render_settings(&scene, "ppm", 16, &settings, &Options::new().with("max-radius", 0.01), 0))];
-    let lum = |p: glam::Vec3| (p.x + p.y + p.z) / 3.0;
+    let lum = |p: glam::Vec3A| (p.x + p.y + p.z) / 3.0;
     let on_floor = |img: &cesta::film::Image, colour: usize| -> Vec<f32> { tiles.iter().zip(&img.pixels).filter(|(t, _)| **t == Some(colour)).map(|(_, p)| lum(*p)).collect() };
     for colour in [0, 1] {
         let mut v = on_floor(&caustic, colour);

@@ -10,11 +10,11 @@ use cesta::load::load_str;
 use cesta::rng::Rng;
 use common::SHIPPED_SCENES;
 use cesta::bsdf::Model;
-use glam::Vec3;
+use glam::Vec3A;
 use std::path::{Path, PathBuf};
 
 /// Every channel in [0, 1] (and finite).
-fn in_unit(v: Vec3) -> bool {
+fn in_unit(v: Vec3A) -> bool {
     v.is_finite() && v.min_element() >= 0.0 && v.max_element() <= 1.0
 }
 

@@ -2,7 +2,7 @@
 //! scene file can override them.
 
 use cesta::bsdf::Model;
-use glam::Vec3;
+use glam::Vec3A;
 
 const MTL: &str = "\
 newmtl matte\nKd 0.5 0.25 0.125\nillum 1\n\
@@ -42,14 +42,14 @@ fn model(s: &cesta::scene::Scene, name: &str) -> Model {
 #[test]
 fn mtl_statements_map_to_materials() {
     let s = scene_with("", "");
-    assert_eq!(model(&s, ":matte"), Model::Diffuse { albedo: Vec3::new(0.5, 0.25, 0.125) });
-    assert_eq!(model(&s, ":shiny"), Model::Phong { diffuse: Vec3::splat(0.2), specular: Vec3::splat(0.5), exponent: 40.0 });
-    assert_eq!(model(&s, ":chrome"), Model::Mirror { reflectance: Vec3::splat(0.9) });
+    assert_eq!(model(&s, ":matte"), Model::Diffuse { albedo: Vec3A::new(0.5, 0.25, 0.125) });
+    assert_eq!(model(&s, ":shiny"), Model::Phong { diffuse: Vec3A::splat(0.2), specular: Vec3A::splat(0.5), exponent: 40.0 });
+    assert_eq!(model(&s, ":chrome"), Model::Mirror { reflectance: Vec3A::splat(0.9) });
     assert_eq!(model(&s, ":glass"), Model::Dielectric { ior: 1.45, ior_outside: 1.0 });
     // Ke makes the triangle an area light with that radiance.
     assert_eq!(s.info.area_lights, 1);
     match &s.lights[0] {
-        cesta::light::Light::Triangle { radiance, .. } => assert_eq!(*radiance, Vec3::new(4.0, 5.0, 6.0)),
+        cesta::light::Light::Triangle { radiance, .. } => assert_eq!(*radiance, Vec3A::new(4.0, 5.0, 6.0)),
         l => panic!("expected an emissive triangle, got {l:?}"),
     }
     assert!(s.info.diffuse && s.info.glossy && s.info.specular);
@@ -64,7 +64,7 @@ fn scene_file_overrides_mtl() {
     assert_eq!(s.info.area_lights, 1, "Ke still makes the lamp emit");
     // `materials` maps MTL names one by one; `emission` overrides Ke.
     let s = scene_with("materials = { chrome = \"gold\" }\nemission = [0.0, 0.0, 0.0]", mats);
-    assert_eq!(model(&s, "gold"), Model::Mirror { reflectance: Vec3::new(1.0, 0.8, 0.3) });
+    assert_eq!(model(&s, "gold"), Model::Mirror { reflectance: Vec3A::new(1.0, 0.8, 0.3) });
     assert!(s.materials.iter().all(|m| !m.name.ends_with(":chrome")), "chrome was mapped to gold, not loaded");
     assert_eq!(s.info.area_lights, 0);
 }

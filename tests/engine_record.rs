@@ -31,7 +31,7 @@ fn recorded_contributions_add_up_to_the_film() {
             let a = entry.build(&scene, &settings, &wide.restricted(entry.options)).unwrap();
             let ((film, stats), events) = recorded_render(&scene, a.as_ref(), &settings, 1, 0..4 * n as u64);
             assert_eq!(stats.rejected, 0);
-            let mut sum = vec![glam::Vec3::ZERO; n];
+            let mut sum = vec![glam::Vec3A::ZERO; n];
             let mut joins = 0;
             for (_, e) in &events {
                 if let Event::Joined { value, pixel, .. } = e {
@@ -121,7 +121,7 @@ fn recorded_bdpt_weights_are_the_direct_weights_of_the_recorded_vertices() {
                 // Corner paths with very short segments depend on the ray-origin offsets (as in
                 // tests/ch03_mis.rs): not compared.
                 let d = PathDensities { scene: &scene, path: &path, light_paths: n as f32 };
-                let pts: Vec<glam::Vec3> = path.surf.iter().map(|v| v.hit.p).collect();
+                let pts: Vec<glam::Vec3A> = path.surf.iter().map(|v| v.hit.p).collect();
                 if pts.windows(2).any(|w| (w[1] - w[0]).length() < 1e-2) {
                     short += 1;
                     continue;
@@ -161,14 +161,14 @@ fn recorded_bdpt_weights_are_the_direct_weights_of_the_recorded_vertices() {
 fn recorded_pt_contributions_re_evaluate_from_their_vertices() {
     use cesta::bsdf::{Bsdf, Mode};
     use cesta::light::Light;
-    use glam::Vec3;
+    use glam::Vec3A;
     for name in ["cornell-box.toml", "cornell-large-mirror-ceiling.toml"] {
         let scene = shipped(name, Some((32, 24)));
         let settings = Settings { seed: 5, max_length: 8, ..Settings::default() };
         let n = (scene.camera.width * scene.camera.height) as u64;
         let a = cesta::chapters::find("pt").unwrap().with_defaults(&scene, &settings);
         let (_, events) = recorded_render(&scene, a.as_ref(), &settings, 1, 0..n);
-        let bsdf_at = |hit: &cesta::scene::Intersection, toward: Vec3| Bsdf::new(&scene.materials[hit.material as usize], hit.ng, hit.ns, (toward - hit.p).normalize());
+        let bsdf_at = |hit: &cesta::scene::Intersection, toward: Vec3A| Bsdf::new(&scene.materials[hit.material as usize], hit.ng, hit.ns, (toward - hit.p).normalize());
         let (mut checked, mut skipped) = (0, 0);
         for item in 0..n {
             let mine: Vec<&Event> = events.iter().filter(|(i, _)| *i == item).map(|(_, e)| e).collect();
@@ -184,7 +184,7 @@ fn recorded_pt_contributions_re_evaluate_from_their_vertices() {
                         // The camera vertices z_1 … z_{t−1} (for an emitter hit the last is on the light).
                         let used = &camera[..(*t as usize - 1)];
                         let scattering = if *join == Join::EmitterHit { &used[..used.len() - 1] } else { used };
-                        let mut points: Vec<Vec3> = vec![scene.camera.position];
+                        let mut points: Vec<Vec3A> = vec![scene.camera.position];
                         points.extend(used.iter().map(|(h, _)| h.p));
                         if *join == Join::LightSample {
                             points.push(end.point);
@@ -194,7 +194,7 @@ fn recorded_pt_contributions_re_evaluate_from_their_vertices() {
                             continue;
                         }
                         // f cos / (q p) at every vertex that scattered toward the next one.
-                        let mut beta = Vec3::ONE;
+                        let mut beta = Vec3A::ONE;
                         let bounces = if *join == Join::LightSample { scattering.len() - 1 } else { scattering.len() };
                         for j in 0..bounces {
                             let b = bsdf_at(&scattering[j].0, points[j]).expect("front side");
@@ -205,7 +205,7 @@ fn recorded_pt_contributions_re_evaluate_from_their_vertices() {
                         // The power heuristic, written out: p² / (p² + p_other²).
                         let power = |p: f32, other: f32| p * p / (p * p + other * other);
                         // Light sampling's density of reaching `end` from `x`, in solid angle at `x`.
-                        let light_pdf_w = |x: Vec3| {
+                        let light_pdf_w = |x: Vec3A| {
                             let v = end.point - x;
                             end.pick * light.pdf_a() * v.length_squared() / end.normal.dot(v.normalize()).abs()
                         };

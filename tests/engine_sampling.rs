@@ -27,7 +27,7 @@ use cesta::sampling::{
     cos_hemisphere_pdf, disk_pdf, phong_lobe_pdf, sample_uniform_disk, sample_cos_hemisphere,
     sample_phong_lobe, sample_uniform_sphere, sample_uniform_triangle, uniform_sphere_pdf, Distribution1D,
 };
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Vec3A};
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 use std::f64::consts::PI;
 
@@ -43,11 +43,11 @@ fn rng(domain: u64) -> Rng {
     Rng::for_item(SEED, 0, domain, 0)
 }
 
-fn v3(d: DVec3) -> Vec3 {
-    d.as_vec3()
+fn v3(d: DVec3) -> Vec3A {
+    d.as_vec3a()
 }
 
-fn d3(v: Vec3) -> DVec3 {
+fn d3(v: Vec3A) -> DVec3 {
     v.as_dvec3()
 }
 
@@ -347,8 +347,8 @@ fn chi2_directions(
     grid: &Grid,
     domain: u64,
     may_fail: bool,
-    mut sample: impl FnMut(&mut Rng) -> Option<Vec3>,
-    pdf: impl Fn(Vec3) -> f64,
+    mut sample: impl FnMut(&mut Rng) -> Option<Vec3A>,
+    pdf: impl Fn(Vec3A) -> f64,
     support: &[DVec3],
 ) -> DirReport {
     let mut rng = rng(domain);
@@ -628,7 +628,7 @@ fn material(model: Model) -> Material {
 #[test]
 fn diffuse_bsdf_sample_matches_eval_pdf() {
     let n = tilted_normal();
-    let m = material(Model::Diffuse { albedo: Vec3::splat(0.8) });
+    let m = material(Model::Diffuse { albedo: Vec3A::splat(0.8) });
     let wo = at_angle(n, 35.0);
     let bsdf = Bsdf::new(&m, v3(n), v3(n), v3(wo)).expect("front side");
     let grid = Grid::uniform(n, 10, 20, &[]);
@@ -659,7 +659,7 @@ fn diffuse_bsdf_sample_matches_eval_pdf() {
 fn diffuse_bsdf_shading_normal_matches_eval_pdf() {
     let ng = tilted_normal();
     let ns = at_angle(ng, 25.0);
-    let m = material(Model::Diffuse { albedo: Vec3::splat(0.8) });
+    let m = material(Model::Diffuse { albedo: Vec3A::splat(0.8) });
     let wo = at_angle(ng, -30.0);
     assert!(wo.dot(ng) > 0.0 && wo.dot(ns) > 0.0);
     let bsdf = Bsdf::new(&m, v3(ng), v3(ns), v3(wo)).expect("front side");
@@ -687,7 +687,7 @@ fn phong_bsdf_test(theta_o: f64, domain: u64) -> DirReport {
     let name = format!("Phong BSDF, wo at {theta_o}°");
     let n = tilted_normal();
     let exponent = 90.0f32;
-    let m = material(Model::Phong { diffuse: Vec3::splat(0.1), specular: Vec3::splat(0.7), exponent });
+    let m = material(Model::Phong { diffuse: Vec3A::splat(0.1), specular: Vec3A::splat(0.7), exponent });
     let wo = at_angle(n, theta_o);
     let bsdf = Bsdf::new(&m, v3(n), v3(n), v3(wo)).expect("front side");
     let mirror = 2.0 * wo.dot(n) * n - wo;
@@ -831,9 +831,9 @@ fn dielectric_total_internal_reflection() {
 // ---------------------------------------------------------------------------------------------
 
 /// A triangle light with n = normalise((p1 − p0) × (p2 − p0)) and area = half that cross product's length.
-fn triangle_light(p: [Vec3; 3]) -> Light {
+fn triangle_light(p: [Vec3A; 3]) -> Light {
     let c = (p[1] - p[0]).cross(p[2] - p[0]);
-    Light::Triangle { prim: 0, p, n: c.normalize(), area: 0.5 * c.length(), radiance: Vec3::ONE }
+    Light::Triangle { prim: 0, p, n: c.normalize(), area: 0.5 * c.length(), radiance: Vec3A::ONE }
 }
 
 /// Where the ray from `o` along `d` meets the plane through `p0` with normal `n` (in front of `o`).
@@ -851,7 +851,7 @@ fn subtended(x: DVec3, p: [DVec3; 3]) -> [DVec3; 3] {
     })
 }
 
-fn triangle_light_test(name: &str, p: [Vec3; 3], x: Vec3, domain: u64) {
+fn triangle_light_test(name: &str, p: [Vec3A; 3], x: Vec3A, domain: u64) {
     let light = triangle_light(p);
     let Light::Triangle { n, .. } = light else { unreachable!() };
     let pd = p.map(d3);
@@ -891,23 +891,23 @@ fn triangle_light_test(name: &str, p: [Vec3; 3], x: Vec3, domain: u64) {
 /// Triangle-light sample_li from a point facing it: directions distributed as pdf_li.
 #[test]
 fn triangle_light_sample_li_matches_pdf_li() {
-    let p = [Vec3::new(-0.6, -0.4, 1.5), Vec3::new(0.1, 0.8, 1.8), Vec3::new(0.9, -0.2, 1.2)];
-    triangle_light_test("triangle light sample_li", p, Vec3::new(0.05, -0.1, 0.0), 50);
+    let p = [Vec3A::new(-0.6, -0.4, 1.5), Vec3A::new(0.1, 0.8, 1.8), Vec3A::new(0.9, -0.2, 1.2)];
+    triangle_light_test("triangle light sample_li", p, Vec3A::new(0.05, -0.1, 0.0), 50);
 }
 
 /// Triangle-light sample_li from a point close to the light and seeing it obliquely (strongly varying pdf).
 #[test]
 fn triangle_light_sample_li_oblique_close() {
-    let p = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.0, 2.0, 0.0)];
+    let p = [Vec3A::new(0.0, 0.0, 0.0), Vec3A::new(2.0, 0.0, 0.0), Vec3A::new(0.0, 2.0, 0.0)];
     // n = +z; the receiver is just above the plane, outside the triangle near its hypotenuse.
-    triangle_light_test("triangle light sample_li, oblique", p, Vec3::new(1.6, 1.4, 0.35), 51);
+    triangle_light_test("triangle light sample_li, oblique", p, Vec3A::new(1.6, 1.4, 0.35), 51);
 }
 
 /// The background's sample_li is uniform over the sphere: pdf_li = 1/4π, also reported as pdf_w.
 #[test]
 fn background_sample_li_matches_pdf_li() {
-    let light = Light::Background { radiance: Vec3::splat(0.5) };
-    let x = Vec3::new(1.0, -2.0, 0.5);
+    let light = Light::Background { radiance: Vec3A::splat(0.5) };
+    let x = Vec3A::new(1.0, -2.0, 0.5);
     let grid = Grid::uniform(DVec3::new(-0.3, 0.2, 0.9), 10, 20, &[]);
     let r = chi2_directions(
         "background sample_li",
@@ -917,20 +917,20 @@ fn background_sample_li_matches_pdf_li() {
         false,
         |rng| {
             let s = light.sample_li(x, rng.uniform2())?;
-            assert!((s.pdf_w - light.pdf_li(x, Vec3::ZERO, Vec3::Z)).abs() < 1e-7);
+            assert!((s.pdf_w - light.pdf_li(x, Vec3A::ZERO, Vec3A::Z)).abs() < 1e-7);
             Some(s.wi)
         },
         |d| light.pdf_li(x, x + d, -d) as f64,
         &[],
     );
     assert_mass("background", r.mass, 1.0);
-    assert!(((light.pdf_li(x, x, Vec3::Z) as f64) - 0.25 / PI).abs() < 1e-7);
+    assert!(((light.pdf_li(x, x, Vec3A::Z) as f64) - 0.25 / PI).abs() < 1e-7);
 }
 
 /// A triangle light's sample_le emits directions distributed as its pdf_w (cosine about the normal).
 #[test]
 fn triangle_light_sample_le_directions_match_pdf() {
-    let p = [Vec3::new(-0.6, -0.4, 1.5), Vec3::new(0.1, 0.8, 1.8), Vec3::new(0.9, -0.2, 1.2)];
+    let p = [Vec3A::new(-0.6, -0.4, 1.5), Vec3A::new(0.1, 0.8, 1.8), Vec3A::new(0.9, -0.2, 1.2)];
     let light = triangle_light(p);
     let Light::Triangle { n, area, .. } = light else { unreachable!() };
     let grid = Grid::uniform(d3(n), 10, 20, &[]);
@@ -941,7 +941,7 @@ fn triangle_light_sample_le_directions_match_pdf() {
         53,
         true,
         |rng| {
-            let e = light.sample_le(rng.uniform2(), rng.uniform2(), Vec3::ZERO, 10.0)?;
+            let e = light.sample_le(rng.uniform2(), rng.uniform2(), Vec3A::ZERO, 10.0)?;
             let cos = e.dir.dot(n);
             assert!((e.pdf_w - cos_hemisphere_pdf(cos)).abs() <= 1e-4 * e.pdf_w.max(1e-3));
             assert!((e.pdf_a - 1.0 / area).abs() <= 1e-5 / area);

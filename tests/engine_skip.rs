@@ -8,7 +8,7 @@ use cesta::rng::Rng;
 use cesta::sampling::sample_uniform_sphere;
 use cesta::scene::Scene;
 use common::*;
-use glam::Vec3;
+use glam::Vec3A;
 
 /// Casts `rays` with and without the BVH and asserts the same closest hits (primitive, distance
 /// and point, to the bit) and the same answers for shadow rays ending at `t_max`. The rays from
@@ -44,7 +44,7 @@ fn direct_intersection_finds_the_bvh_hits() {
     let mut rng = Rng::new(5, 5);
     let rays: Vec<Ray> = (0..20_000)
         .map(|_| {
-            let o = (rng.uniform2().extend(rng.uniform()) - 0.5) * 3.0;
+            let o = (Vec3A::from(rng.uniform2().extend(rng.uniform())) - 0.5) * 3.0;
             Ray::new(o, sample_uniform_sphere(rng.uniform2()))
         })
         .collect();
@@ -72,7 +72,7 @@ fn triangle_packets_find_the_bvh_hits() {
     // Origins inside the box and, about half of them, outside: shadow rays through a wall.
     let mut rays: Vec<Ray> = (0..20_000)
         .map(|_| {
-            let o = (rng.uniform2().extend(rng.uniform()) - 0.5) * 3.2;
+            let o = (Vec3A::from(rng.uniform2().extend(rng.uniform())) - 0.5) * 3.2;
             Ray::new(o, sample_uniform_sphere(rng.uniform2()))
         })
         .collect();
@@ -82,9 +82,9 @@ fn triangle_packets_find_the_bvh_hits() {
     let (lo, hi) = (scene.bounds.min, scene.bounds.max);
     for _ in 0..20_000 {
         let (u, axis) = (rng.uniform(), (rng.next_u32() % 3) as usize);
-        let mut target = Vec3::select(glam::BVec3::new(rng.uniform() < 0.5, rng.uniform() < 0.5, rng.uniform() < 0.5), lo, hi);
+        let mut target = Vec3A::select(glam::BVec3A::new(rng.uniform() < 0.5, rng.uniform() < 0.5, rng.uniform() < 0.5), lo, hi);
         target[axis] = lo[axis] + u * (hi[axis] - lo[axis]);
-        let Some(h) = scene.intersect(&Ray::new(Vec3::ZERO, target.normalize())) else { continue };
+        let Some(h) = scene.intersect(&Ray::new(Vec3A::ZERO, target.normalize())) else { continue };
         let o = h.p * (1.0 - 4e-7 * rng.uniform()); // up to a few ulps inside
         rays.push(Ray { skip: [h.prim, cesta::geometry::NO_PRIM], ..Ray::new(o, sample_uniform_sphere(rng.uniform2())) });
     }
@@ -139,7 +139,7 @@ fn light_subpaths_are_skipped_where_nothing_can_join_them() {
     assert!((m - 1.0).abs() < 0.02 && se < 0.01, "bdpt mean {m} ± {se}");
     let lt = entry("lt");
     assert!(lt.skipped().iter().any(|n| n.starts_with("skipped light tracing")));
-    assert!(run(lt.as_ref()).pixels.iter().all(|p| *p == glam::Vec3::ZERO), "lt cannot see ... S E paths");
+    assert!(run(lt.as_ref()).pixels.iter().all(|p| *p == glam::Vec3A::ZERO), "lt cannot see ... S E paths");
     // Where one diffuse surface is left, nothing is skipped.
     let box_ = shipped("furnace.toml", Some((8, 8)));
     assert!(box_.info.light_paths_contribute() && Bdpt::new(&box_).light_subpaths);
@@ -168,10 +168,10 @@ fn rays_into_empty_balls_find_the_searched_hits() {
                 // ray from it inwards: in a random direction, or (one in four) towards the bottom,
                 // where the sphere touches the floor.
                 let u = sample_uniform_sphere(rng.uniform2());
-                let u = if k % 4 == 0 { Vec3::new(u.x * 0.3, u.y * 0.3, -1.0).normalize() } else { u };
+                let u = if k % 4 == 0 { Vec3A::new(u.x * 0.3, u.y * 0.3, -1.0).normalize() } else { u };
                 let Some(h) = scene.intersect(&Ray::new(centre, u)) else { continue };
                 assert_eq!(h.prim, prim as u32);
-                let d = if k % 4 == 0 { (centre - Vec3::Z * radius - h.p).normalize() } else { sample_uniform_sphere(rng.uniform2()) };
+                let d = if k % 4 == 0 { (centre - Vec3A::Z * radius - h.p).normalize() } else { sample_uniform_sphere(rng.uniform2()) };
                 let d = if d.dot(h.p - centre) < 0.0 { d } else { -d };
                 let ray = h.spawn(d);
                 assert_eq!(ray.skip, [prim as u32, NO_PRIM]);
@@ -223,11 +223,11 @@ fn hull_shortcuts_find_the_searched_hits() {
         let mut scene = shipped(file, Some((64, 64)));
         let info = cesta::app::cli::info_text(std::path::Path::new(file), &scene);
         assert!(info.contains("(every point on a surface is)") && info.contains("reach a sphere through the inside of the hull"), "{file}: {info}");
-        let bottoms: Vec<Vec3> = scene
+        let bottoms: Vec<Vec3A> = scene
             .primitives()
             .iter()
             .filter_map(|p| match p.shape {
-                cesta::scene::Shape::Sphere { centre, radius, .. } => Some(centre - Vec3::Z * radius),
+                cesta::scene::Shape::Sphere { centre, radius, .. } => Some(centre - Vec3A::Z * radius),
                 _ => None,
             })
             .collect();
@@ -246,7 +246,7 @@ fn hull_shortcuts_find_the_searched_hits() {
         let rendered = rays.len();
         // From outside the box (most of them behind a wall) to the spheres.
         for k in 0..4_000 {
-            let b = bottoms[k % bottoms.len()] + Vec3::Z * 0.3;
+            let b = bottoms[k % bottoms.len()] + Vec3A::Z * 0.3;
             let o = b + sample_uniform_sphere(rng.uniform2()) * 3.0;
             rays.push(Ray::new(o, (b - o).normalize()));
         }
@@ -257,9 +257,9 @@ fn hull_shortcuts_find_the_searched_hits() {
             // of that point, up to 10⁻⁶ above it.
             let b = bottoms[k % bottoms.len()];
             let (phi, up) = (std::f32::consts::TAU * rng.uniform(), 1e-3 * rng.uniform());
-            let out = Vec3::new(phi.cos(), phi.sin(), 0.0);
-            let Some(w) = scene.intersect(&Ray::new(b + out * 0.05 + Vec3::Z * 1e-4, (out + Vec3::Z * up).normalize())) else { continue };
-            let target = b + (rng.uniform2() - 0.5).extend(0.0) * if k % 2 == 0 { 2e-2 } else { 1e-3 } + Vec3::Z * 1e-6 * rng.uniform();
+            let out = Vec3A::new(phi.cos(), phi.sin(), 0.0);
+            let Some(w) = scene.intersect(&Ray::new(b + out * 0.05 + Vec3A::Z * 1e-4, (out + Vec3A::Z * up).normalize())) else { continue };
+            let target = b + Vec3A::from((rng.uniform2() - 0.5).extend(0.0)) * if k % 2 == 0 { 2e-2 } else { 1e-3 } + Vec3A::Z * 1e-6 * rng.uniform();
             let d = (target - w.p).normalize();
             let on_wall = matches!(scene.primitives()[w.prim as usize].shape, cesta::scene::Shape::Triangle { .. });
             if on_wall && d.dot(w.facing_normal()) > 0.0 {

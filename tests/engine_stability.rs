@@ -8,20 +8,20 @@ use cesta::geometry::Ray;
 use cesta::render::{for_each_light_path, for_each_pixel, Settings};
 use cesta::rng::Rng;
 use cesta::scene::{Scene, SceneBuilder, Shape};
-use glam::Vec3;
+use glam::Vec3A;
 
 fn diffuse() -> Material {
-    Material { name: "d".into(), model: Model::Diffuse { albedo: Vec3::splat(0.5) }, two_sided: true }
+    Material { name: "d".into(), model: Model::Diffuse { albedo: Vec3A::splat(0.5) }, two_sided: true }
 }
 
 fn camera() -> Camera {
-    Camera::new(Vec3::new(0.0, -10.0, 0.0), Vec3::Y, Vec3::Z, 40.0, 8, 8)
+    Camera::new(Vec3A::new(0.0, -10.0, 0.0), Vec3A::Y, Vec3A::Z, 40.0, 8, 8)
 }
 
 /// A closed icosphere mesh (recursively subdivided octahedron), radius `r`, centre `c`.
-fn icosphere(levels: u32, r: f32, c: Vec3) -> Vec<[Vec3; 3]> {
-    let mut tris: Vec<[Vec3; 3]> = Vec::new();
-    let (x, y, z) = (Vec3::X, Vec3::Y, Vec3::Z);
+fn icosphere(levels: u32, r: f32, c: Vec3A) -> Vec<[Vec3A; 3]> {
+    let mut tris: Vec<[Vec3A; 3]> = Vec::new();
+    let (x, y, z) = (Vec3A::X, Vec3A::Y, Vec3A::Z);
     for sx in [-1.0f32, 1.0] {
         for sy in [-1.0f32, 1.0] {
             for sz in [-1.0f32, 1.0] {
@@ -32,7 +32,7 @@ fn icosphere(levels: u32, r: f32, c: Vec3) -> Vec<[Vec3; 3]> {
     for _ in 0..levels {
         let mut next = Vec::new();
         for t in &tris {
-            let m = |a: Vec3, b: Vec3| ((a + b) * 0.5).normalize();
+            let m = |a: Vec3A, b: Vec3A| ((a + b) * 0.5).normalize();
             let (a, b, cc) = (t[0], t[1], t[2]);
             let (ab, bc, ca) = (m(a, b), m(b, cc), m(cc, a));
             next.extend([[a, ab, ca], [ab, b, bc], [ca, bc, cc], [ab, bc, ca]]);
@@ -42,10 +42,10 @@ fn icosphere(levels: u32, r: f32, c: Vec3) -> Vec<[Vec3; 3]> {
     tris.iter().map(|t| t.map(|v| c + v * r)).collect()
 }
 
-fn mesh_scene(tris: &[[Vec3; 3]]) -> Scene {
+fn mesh_scene(tris: &[[Vec3A; 3]]) -> Scene {
     let mut b = SceneBuilder { materials: vec![diffuse()], ..Default::default() };
     for t in tris {
-        b.add(Shape::Triangle { p: *t }, 0, Vec3::ZERO, None);
+        b.add(Shape::Triangle { p: *t }, 0, Vec3A::ZERO, None);
     }
     b.build(camera())
 }
@@ -55,17 +55,17 @@ fn mesh_scene(tris: &[[Vec3; 3]]) -> Scene {
 #[test]
 fn closed_mesh_never_leaks() {
     for &scale in &[1e-4f32, 1.0, 1e4] {
-        let c = Vec3::new(0.3, -0.2, 0.1) * scale;
+        let c = Vec3A::new(0.3, -0.2, 0.1) * scale;
         let tris = icosphere(3, scale, c);
         let scene = mesh_scene(&tris);
-        let mut targets: Vec<Vec3> = Vec::new();
+        let mut targets: Vec<Vec3A> = Vec::new();
         for t in &tris {
             targets.extend([t[0], t[1], t[2], (t[0] + t[1]) * 0.5, (t[1] + t[2]) * 0.5]);
         }
         let mut rng = Rng::new(1, 2);
         let mut leaks = 0;
         let mut total = 0;
-        for o in [c, c + Vec3::new(0.31, 0.2, -0.4) * scale] {
+        for o in [c, c + Vec3A::new(0.31, 0.2, -0.4) * scale] {
             for &tg in &targets {
                 total += 1;
                 if scene.intersect(&Ray::new(o, (tg - o).normalize())).is_none() {
@@ -89,10 +89,10 @@ fn closed_mesh_never_leaks() {
 #[test]
 fn bouncing_inside_closed_mesh_no_self_intersection() {
     for &scale in &[1e-4f32, 1e-2, 1.0, 1e2, 1e4] {
-        let c = Vec3::new(1.0, 2.0, 3.0) * scale;
+        let c = Vec3A::new(1.0, 2.0, 3.0) * scale;
         let scene = mesh_scene(&icosphere(2, scale, c));
         let mut rng = Rng::new(7, 3);
-        let mut ray = Ray::new(c, Vec3::new(0.3, 0.5, 0.8).normalize());
+        let mut ray = Ray::new(c, Vec3A::new(0.3, 0.5, 0.8).normalize());
         for bounce in 0..20_000 {
             let hit = scene.intersect(&ray).unwrap_or_else(|| panic!("scale {scale}: escaped at bounce {bounce}"));
             // A false self-intersection would put the origin on the wrong side: the next hit would then
@@ -113,9 +113,9 @@ fn bouncing_inside_closed_mesh_no_self_intersection() {
 #[test]
 fn tiny_and_huge_spheres() {
     for &r in &[1e-4f32, 1e-2, 1.0, 1e2, 1e4] {
-        let centre = Vec3::new(3.0, -2.0, 1.0) * r.max(1.0);
+        let centre = Vec3A::new(3.0, -2.0, 1.0) * r.max(1.0);
         let mut b = SceneBuilder { materials: vec![diffuse()], ..Default::default() };
-        b.add(Shape::Sphere { centre, radius: r, inward: false }, 0, Vec3::ZERO, None);
+        b.add(Shape::Sphere { centre, radius: r, inward: false }, 0, Vec3A::ZERO, None);
         let scene = b.build(camera());
         let mut rng = Rng::new(11, 5);
         for _ in 0..5000 {
@@ -143,17 +143,17 @@ fn tiny_and_huge_spheres() {
 fn grazing_rays() {
     let mut b = SceneBuilder { materials: vec![diffuse()], ..Default::default() };
     let s = 100.0;
-    b.add(Shape::Triangle { p: [Vec3::new(-s, -s, 0.0), Vec3::new(s, -s, 0.0), Vec3::new(s, s, 0.0)] }, 0, Vec3::ZERO, None);
-    b.add(Shape::Triangle { p: [Vec3::new(s, s, 0.0), Vec3::new(-s, s, 0.0), Vec3::new(-s, -s, 0.0)] }, 0, Vec3::ZERO, None);
+    b.add(Shape::Triangle { p: [Vec3A::new(-s, -s, 0.0), Vec3A::new(s, -s, 0.0), Vec3A::new(s, s, 0.0)] }, 0, Vec3A::ZERO, None);
+    b.add(Shape::Triangle { p: [Vec3A::new(s, s, 0.0), Vec3A::new(-s, s, 0.0), Vec3A::new(-s, -s, 0.0)] }, 0, Vec3A::ZERO, None);
     let scene = b.build(camera());
     for k in 0..60 {
         let angle = 10f32.powf(-(k as f32) / 10.0); // 1 … 1e-6 rad
         for phi in [0.0f32, 0.7, 2.0, 4.0] {
-            let d = Vec3::new(angle.cos() * phi.cos(), angle.cos() * phi.sin(), -angle.sin());
-            let o = Vec3::new(0.1, 0.2, 0.0) - d * (1.0 / d.z.abs()).min(50.0) * 1e-3;
+            let d = Vec3A::new(angle.cos() * phi.cos(), angle.cos() * phi.sin(), -angle.sin());
+            let o = Vec3A::new(0.1, 0.2, 0.0) - d * (1.0 / d.z.abs()).min(50.0) * 1e-3;
             let Some(hit) = scene.intersect(&Ray::new(o, d)) else { continue };
             assert!(hit.p.is_finite() && hit.p.z.abs() < 1e-4, "angle {angle}: hit {:?}", hit.p);
-            let up = Vec3::new(d.x, d.y, angle.sin()).normalize();
+            let up = Vec3A::new(d.x, d.y, angle.sin()).normalize();
             assert!(scene.intersect(&hit.spawn(up)).is_none(), "angle {angle}: the reflected grazing ray re-hit the plane");
         }
     }
@@ -165,11 +165,11 @@ fn grazing_rays() {
 fn dielectric_extreme_iors() {
     for &ior in &[1.0001f32, 1.001, 1.33, 1.6, 2.42, 10.0] {
         let m = Material { name: "g".into(), model: Model::Dielectric { ior, ior_outside: 1.0 }, two_sided: true };
-        let n = Vec3::Z;
+        let n = Vec3A::Z;
         for k in 0..=100 {
             let cos = (k as f32 / 100.0).max(1e-7);
             for side in [1.0f32, -1.0] {
-                let wo = Vec3::new((1.0 - cos * cos).sqrt(), 0.0, side * cos);
+                let wo = Vec3A::new((1.0 - cos * cos).sqrt(), 0.0, side * cos);
                 let bsdf = Bsdf::new(&m, n, n, wo).unwrap();
                 for mode in [Mode::Radiance, Mode::Importance] {
                     for u in [0.0f32, 0.25, 0.5, 0.75, 0.999_999] {
@@ -194,16 +194,16 @@ fn film_refuses_nan_and_inf() {
     let settings = Settings::default();
     let mut frame = Frame::new(4, 4);
     for_each_pixel(&settings, 0, &mut frame, |px, _| match px.x {
-        0 => Vec3::NAN,
-        1 => Vec3::new(1.0, f32::INFINITY, 0.0),
-        2 => Vec3::new(-1.0, 0.0, 0.0),
-        _ => Vec3::ONE,
+        0 => Vec3A::NAN,
+        1 => Vec3A::new(1.0, f32::INFINITY, 0.0),
+        2 => Vec3A::new(-1.0, 0.0, 0.0),
+        _ => Vec3A::ONE,
     });
     assert_eq!(frame.rejected, 12);
     assert!(frame.pixels.iter().all(|p| p.is_finite()));
     let mut frame = Frame::new(4, 4);
     for_each_light_path(&settings, 0, 100, &mut frame, |i, _, splats| {
-        splats.add((i % 16) as u32, if i % 2 == 0 { Vec3::NAN } else { Vec3::ONE });
+        splats.add((i % 16) as u32, if i % 2 == 0 { Vec3A::NAN } else { Vec3A::ONE });
     });
     assert_eq!(frame.rejected, 50);
     assert!(frame.pixels.iter().all(|p| p.is_finite()));
@@ -242,7 +242,7 @@ fn scale_invariant_render() {
         }
         out
     };
-    let means: Vec<(f64, Vec3)> = [1e-4, 1.0, 1e4]
+    let means: Vec<(f64, Vec3A)> = [1e-4, 1.0, 1e4]
         .iter()
         .map(|&k| {
             let mut s = cesta::load::load_str(&scaled(k), std::path::Path::new("scaled.toml")).unwrap();

@@ -4,7 +4,7 @@ use super::{build, load_scene, parse_algos, AlgorithmOptions, EXIT_BAD_INPUT};
 use crate::app::figure::Canvas;
 use crate::film::{compare, Image};
 use crate::render::{render_with_threads, Settings, Stop};
-use glam::Vec3;
+use glam::Vec3A;
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -229,7 +229,7 @@ pub fn montage_canvas(title: &str, tiles: &[(Image, Vec<String>)], columns: u32)
     let lines = tiles.iter().map(|(_, c)| c.len() as u32).max().unwrap_or(0);
     let title_h = line + gap;
     let caption_h = lines * line + gap;
-    let mut canvas = Canvas::new(columns * (w + gap), title_h + rows * (h + caption_h + gap), Vec3::splat(0.02));
+    let mut canvas = Canvas::new(columns * (w + gap), title_h + rows * (h + caption_h + gap), Vec3A::splat(0.02));
     canvas.label(0, 0, title, size);
     for (i, (image, caption)) in tiles.iter().enumerate() {
         let (col, row) = (i as u32 % columns, i as u32 / columns);

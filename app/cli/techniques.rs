@@ -6,7 +6,7 @@ use crate::chapters;
 use crate::options::Options;
 use crate::render::{render_with_threads, Settings, Stop};
 use crate::sampling::Heuristic;
-use glam::Vec3;
+use glam::Vec3A;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -94,7 +94,7 @@ pub(super) fn run(args: TechniquesArgs) -> i32 {
         eprintln!("error: {m}");
         return EXIT_BAD_INPUT;
     }
-    let mut canvas = Canvas::new(margin + cols * (w + gap), title_h + rows * (h + gap), Vec3::splat(0.02));
+    let mut canvas = Canvas::new(margin + cols * (w + gap), title_h + rows * (h + gap), Vec3A::splat(0.02));
     let scene_name = args.scene.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
     canvas.label(0, 0, &format!("{scene_name}: (s,t) techniques, {} spp, x2^(k-1)", args.spp), size);
     let mut row = 0;
@@ -108,7 +108,7 @@ pub(super) fn run(args: TechniquesArgs) -> i32 {
                 let t = k + 1 - s;
                 let x = margin + s * (w + gap);
                 if t == 0 {
-                    canvas.fill(x, y, w, h, Vec3::splat(0.0));
+                    canvas.fill(x, y, w, h, Vec3A::splat(0.0));
                     canvas.label(x, y, &format!("s={s} t=0"), size);
                     canvas.label(x, y + 12 * size, "no such", size);
                     canvas.label(x, y + 24 * size, "technique", size);

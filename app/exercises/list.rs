@@ -4,12 +4,13 @@
 
 use super::{first_hits, n3, scaled, scene, v3, Check, Exercise, Mistake};
 use crate::bsdf::Mode;
+use crate::math::unit;
 use crate::chapters;
 use crate::chapters::subpath::{MisContext, SubpathMis};
 use crate::exercises as ex;
 use crate::sampling::Heuristic;
 use crate::scene::Scene;
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3A};
 use std::f64::consts::PI;
 
 fn heuristic(x: f64) -> Heuristic {
@@ -24,7 +25,7 @@ fn one(x: f32) -> Vec<f64> {
     vec![f64::from(x)]
 }
 
-fn three(v: Vec3) -> Vec<f64> {
+fn three(v: Vec3A) -> Vec<f64> {
     n3(v).to_vec()
 }
 
@@ -93,7 +94,7 @@ fn subpath_states() -> Vec<SubpathState> {
 
 /// Next-event samples at the first diffuse or glossy hits of the Cornell box: (light pdf with the
 /// selection, BSDF pdf with roulette, area pdf, d², |cos| at the light, f·cos, the light's value).
-fn light_samples(s: &Scene) -> Vec<(f32, f32, f32, f32, f32, Vec3, Vec3)> {
+fn light_samples(s: &Scene) -> Vec<(f32, f32, f32, f32, f32, Vec3A, Vec3A)> {
     let mut out = Vec::new();
     for (i, hit) in first_hits(s, 14).iter().enumerate() {
         let bsdf = s.bsdf(hit).expect("a non-specular hit");
@@ -248,9 +249,9 @@ pub static EXERCISES: [Exercise; 20] = [
         chapter: 2,
         title: "a light vertex splatted onto the image",
         file: "exercises/ch02_splat.rs",
-        uses: "use glam::Vec3;",
+        uses: "use glam::Vec3A;",
         doc: "What one vertex of a light path adds to the pixel it projects to (the (s, 1) technique):\n`beta` is the light path's throughput up to the vertex (its flux), `f_cos` the BSDF toward\nthe camera times |cos θ| there, `importance` the camera's importance for that direction\n(exercise ch02-camera-importance), `distance` from the vertex to the pinhole, and `paths` the\nnumber of light paths traced in the iteration (each path adds its share).",
-        signature: "pub fn splat(beta: Vec3, f_cos: Vec3, importance: f32, distance: f32, paths: f32) -> Vec3",
+        signature: "pub fn splat(beta: Vec3A, f_cos: Vec3A, importance: f32, distance: f32, paths: f32) -> Vec3A",
         formula: "ΔI = β · f_r |cos θ_x| · W_e / (‖x − c‖² · N) (the connection to the camera of Veach 1997, §10.2, with G's camera cosine in W_e)",
         hints: &[
             "Connecting to the camera is a connection: it carries the geometry term, with the camera's cosine already inside the importance.",
@@ -272,7 +273,7 @@ pub static EXERCISES: [Exercise; 20] = [
                 let Some(pr) = s.camera.project(hit.p) else { continue };
                 let bsdf = s.bsdf(hit).expect("non-specular");
                 let e = bsdf.eval(pr.to_camera, Mode::Importance);
-                let beta = Vec3::new(1.0 + weyl(i, 1), 0.5 + weyl(i, 2), 2.0 * weyl(i, 3)) * 10.0;
+                let beta = Vec3A::new(1.0 + weyl(i, 1), 0.5 + weyl(i, 2), 2.0 * weyl(i, 3)) * 10.0;
                 out.push([n3(beta).as_slice(), n3(e.f_cos).as_slice(), &[f64::from(chapters::lt::camera_importance(s.camera.plane_distance, pr.cos)), f64::from(pr.distance), 4096.0]].concat());
             }
             out
@@ -289,9 +290,9 @@ pub static EXERCISES: [Exercise; 20] = [
         chapter: 3,
         title: "a connection between a light vertex and a camera vertex",
         file: "exercises/ch03_connection.rs",
-        uses: "use glam::Vec3;",
+        uses: "use glam::Vec3A;",
         doc: "What joining light vertex y (throughput `light_beta`) to camera vertex z, `dist2` = d² apart,\nadds before the camera subpath's throughput: both BSDFs toward each other, each already\nmultiplied by its |cos θ| (`camera_f_cos` at z, `light_f_cos` at y), the rest of the geometry\nterm, and the technique's MIS weight `weight`. (The shadow ray is the caller's.)",
-        signature: "pub fn connection(light_beta: Vec3, camera_f_cos: Vec3, light_f_cos: Vec3, dist2: f32, weight: f32) -> Vec3",
+        signature: "pub fn connection(light_beta: Vec3A, camera_f_cos: Vec3A, light_f_cos: Vec3A, dist2: f32, weight: f32) -> Vec3A",
         formula: "C = β_y · f_z |cos θ_z| · f_y |cos θ_y| / d² · w, the geometry term G = cos θ_z cos θ_y / d² (Veach 1997, eq. 10.8)",
         hints: &[
             "The geometry term G(y ↔ z) = |cos θ_y| |cos θ_z| / ‖y − z‖²; its cosines are already in the two f_cos.",
@@ -319,7 +320,7 @@ pub static EXERCISES: [Exercise; 20] = [
                 let dir = v / d2.sqrt();
                 let (bz, by) = (s.bsdf(z).expect("non-specular"), s.bsdf(y).expect("non-specular"));
                 let (ez, ey) = (bz.eval(dir, Mode::Radiance), by.eval(-dir, Mode::Importance));
-                let beta = Vec3::new(3.0 * weyl(i, 1), 2.0 * weyl(i, 2) + 0.1, weyl(i, 3) + 0.2);
+                let beta = Vec3A::new(3.0 * weyl(i, 1), 2.0 * weyl(i, 2) + 0.1, weyl(i, 3) + 0.2);
                 out.push([n3(beta).as_slice(), n3(ez.f_cos).as_slice(), n3(ey.f_cos).as_slice(), &[f64::from(d2), f64::from(0.05 + 0.9 * weyl(i, 4))]].concat());
             }
             out
@@ -434,9 +435,9 @@ pub static EXERCISES: [Exercise; 20] = [
         chapter: 4,
         title: "photon tracing: Russian roulette that keeps the flux",
         file: "exercises/ch04_roulette.rs",
-        uses: "use glam::Vec3;",
+        uses: "use glam::Vec3A;",
         doc: "After a bounce whose f·|cos θ|/p is `weight`, decide whether the photon of flux `flux` survives:\nwith probability q = min(1, the largest channel of `weight`), drawing the random number with\n`draw()` (uniform in [0, 1); draw it only when q < 1, and at most once). Return the flux it\ncarries on, or `None` if it is absorbed. Unbiased — on average the photon carries on\n`flux` · `weight` — and a surviving photon keeps (in its largest channel) the flux it had.",
-        signature: "pub fn roulette(flux: Vec3, weight: Vec3, draw: impl FnOnce() -> f32) -> Option<Vec3>",
+        signature: "pub fn roulette(flux: Vec3A, weight: Vec3A, draw: impl FnOnce() -> f32) -> Option<Vec3A>",
         formula: "q = min(1, max_c (f|cos θ|/p)_c); survive with probability q, Φ' = Φ · (f|cos θ|/p) / q (Jensen 2001, §5.2)",
         hints: &[
             "Dividing by the survival probability keeps the estimate unbiased.",
@@ -463,7 +464,7 @@ pub static EXERCISES: [Exercise; 20] = [
             for (i, hit) in first_hits(&s, 12).iter().enumerate() {
                 let bsdf = s.bsdf(hit).expect("non-specular");
                 let Some(bs) = bsdf.sample(weyl(i, 1), Vec2::new(weyl(i, 2), weyl(i, 3)), Mode::Importance) else { continue };
-                let flux = Vec3::new(0.8, 0.7, 0.5) * (1.0 + 3.0 * weyl(i, 4));
+                let flux = Vec3A::new(0.8, 0.7, 0.5) * (1.0 + 3.0 * weyl(i, 4));
                 out.push([n3(flux).as_slice(), n3(bs.weight).as_slice()].concat());
             }
             // 20 inputs: each is drawn 20 000 times, and the test of the false-rejection rate
@@ -562,9 +563,9 @@ pub static EXERCISES: [Exercise; 20] = [
         chapter: 6,
         title: "the radiance estimate",
         file: "exercises/ch06_radiance_estimate.rs",
-        uses: "use crate::chapters::photons::Photon;\nuse glam::Vec3;",
+        uses: "use crate::chapters::photons::Photon;\nuse glam::Vec3A;",
         doc: "The photon map's radiance estimate at a surface point: `found` holds the photons found\n(squared distance, photon), `n` is the surface normal on the side the estimate is for,\n`r2` = r² the squared radius of the disc they were found in, `scale` the factor every photon's\nstored flux is multiplied by (1 / photons emitted). Sum, over the photons, `f(ω_p)` (the BSDF\nfor the photon's incoming direction `photon.from_direction()`) times its flux `photon.flux()`,\nand divide by the disc's area. Leave out photons that arrived from behind the surface and\nthose whose path is longer than `max_segments` (`photon.segments`). With fewer than\n`min_photons` found, or no disc, give no estimate (zero). With `cone` = Some(k_f), weigh each\nphoton by `crate::chapters::estimate::cone_filter(d, r, k_f).0` and multiply the area by its\n`.1` (exercise ch06-cone-filter).",
-        signature: "#[allow(clippy::too_many_arguments)]\npub fn estimate_from_photons(found: &[(f32, &Photon)], n: Vec3, r2: f32, min_photons: usize, max_segments: u32, scale: f32, cone: Option<f32>, f: &dyn Fn(Vec3) -> Vec3) -> Vec3",
+        signature: "#[allow(clippy::too_many_arguments)]\npub fn estimate_from_photons(found: &[(f32, &Photon)], n: Vec3A, r2: f32, min_photons: usize, max_segments: u32, scale: f32, cone: Option<f32>, f: &dyn Fn(Vec3A) -> Vec3A) -> Vec3A",
         formula: "L_r(x, ω) ≈ Σ_p f_r(x, ω_p, ω) ΔΦ_p / (π r²) (Jensen 1996, eq. 7); no estimate for k < 5 (lecture)",
         hints: &[
             "The disc's area is π r², and `r2` is already r².",
@@ -644,9 +645,9 @@ pub static EXERCISES: [Exercise; 20] = [
         chapter: 7,
         title: "final gathering's estimate",
         file: "exercises/ch07_final_gather.rs",
-        uses: "use glam::Vec3;",
+        uses: "use glam::Vec3A;",
         doc: "Final gathering's Monte Carlo estimate of the indirect light at a camera vertex: `sum` is the\nsum over the gather rays of each ray's BSDF weight f_r |cos θ| / p times the radiance it\nbrought back (the global map's estimate where it landed); `rays` is the number of gather rays\ncast, including those whose BSDF sample failed (they brought nothing).",
-        signature: "pub fn final_gather(sum: Vec3, rays: u32) -> Vec3",
+        signature: "pub fn final_gather(sum: Vec3A, rays: u32) -> Vec3A",
         formula: "L_i ≈ (1/N) Σ_j f_r(ω_j) |cos θ_j| L(ω_j) / p(ω_j) (Jensen 1996; the lecture's final gathering)",
         hints: &["A Monte Carlo estimate is the mean of the samples: divide by every sample drawn."],
         algo: "pm",
@@ -668,9 +669,9 @@ pub static EXERCISES: [Exercise; 20] = [
         chapter: 7,
         title: "precomputed radiance at a photon",
         file: "exercises/ch07_precomputed.rs",
-        uses: "use glam::Vec3;",
+        uses: "use glam::Vec3A;",
         doc: "Christensen's precomputed radiance: the radiance a Lambertian surface of reflectance `albedo`\nsends out when it receives the irradiance `irradiance` (estimated from the photons around it).\nFinal gathering then reads it instead of a full radiance estimate.",
-        signature: "pub fn precomputed_radiance(albedo: Vec3, irradiance: Vec3) -> Vec3",
+        signature: "pub fn precomputed_radiance(albedo: Vec3A, irradiance: Vec3A) -> Vec3A",
         formula: "L = (ρ / π) · E, the Lambertian BRDF f_r = ρ / π (Christensen 1999)",
         hints: &["A Lambertian surface's BRDF is ρ / π, the same for all directions.", "L_r = ∫ f_r L_i cos θ dω = f_r · E for a constant f_r."],
         algo: "pm --precompute",
@@ -693,9 +694,9 @@ pub static EXERCISES: [Exercise; 20] = [
         chapter: 8,
         title: "the progressive photon mapping update",
         file: "exercises/ch08_ppm_update.rs",
-        uses: "use glam::Vec3;",
+        uses: "use glam::Vec3A;",
         doc: "One photon pass's update of a measurement point: it has collected `n` photons so far in\na disc of squared radius `r2`, with unnormalised reflected flux `tau`; this pass it found `m`\nphotons with reflected flux `phi_m`. It keeps the fraction `alpha` of the new photons and\nshrinks its disc so that the photon density stays. Return the new (N, R², τ). With no photon\nfound nothing changes.",
-        signature: "pub fn ppm_update(n: f32, r2: f32, tau: Vec3, m: f32, phi_m: Vec3, alpha: f32) -> (f32, f32, Vec3)",
+        signature: "pub fn ppm_update(n: f32, r2: f32, tau: Vec3A, m: f32, phi_m: Vec3A, alpha: f32) -> (f32, f32, Vec3A)",
         formula: "N' = N + αM, R'² = R² (N + αM)/(N + M), τ' = (τ + Φ_M)(N + αM)/(N + M) (Hachisuka, Ogaki & Jensen 2008, eqs. 7–11)",
         hints: &["α applies to the new photons M, not to N.", "The ratio (N + αM)/(N + M) shrinks R², not R.", "τ is scaled by the same ratio as the area, after adding Φ_M."],
         algo: "ppm",
@@ -832,9 +833,9 @@ pub static EXERCISES: [Exercise; 20] = [
         chapter: 9,
         title: "what a merge adds",
         file: "exercises/ch09_merge_contribution.rs",
-        uses: "use glam::Vec3;",
+        uses: "use glam::Vec3A;",
         doc: "What one merge of a camera vertex with a light vertex adds (before the camera subpath's\nthroughput): the light vertex's throughput `light_beta` (its flux), the camera vertex's BSDF\ntoward it — `f_cos` is f_r times |cos θ| at the camera vertex, and the photon's flux already\nholds that cosine — the merge's MIS weight, all over the area of the merging disc (`r2` = r²)\nand the number of light paths `light_paths`.",
-        signature: "pub fn merge_contribution(light_beta: Vec3, f_cos: Vec3, cos: f32, weight: f32, r2: f32, light_paths: f32) -> Vec3",
+        signature: "pub fn merge_contribution(light_beta: Vec3A, f_cos: Vec3A, cos: f32, weight: f32, r2: f32, light_paths: f32) -> Vec3A",
         formula: "ΔL = w · f_r · β_y / (π r² N_light), f_r = f_cos / |cos θ| (Georgiev et al. 2012, eq. 10; chapter 6's estimate)",
         hints: &["This is the radiance estimate of chapter 6 for one photon: the disc's area is π r².", "Divide f_cos by the cosine: the photon's flux already accounts for it.", "Each of the N light paths is a photon: divide by N."],
         algo: "bpm",
@@ -851,13 +852,13 @@ pub static EXERCISES: [Exercise; 20] = [
             let mut out = Vec::new();
             for (i, hit) in first_hits(&s, 10).iter().enumerate() {
                 let bsdf = s.bsdf(hit).expect("non-specular");
-                let wi = (hit.facing_normal() + Vec3::new(weyl(i, 1) - 0.5, weyl(i, 2) - 0.5, weyl(i, 3) - 0.5)).normalize();
+                let wi = unit(hit.facing_normal() + Vec3A::new(weyl(i, 1) - 0.5, weyl(i, 2) - 0.5, weyl(i, 3) - 0.5));
                 let e = bsdf.eval(wi, Mode::Radiance);
                 let cos = wi.dot(bsdf.shading_normal()).abs();
                 if !(cos > 0.0) || e.f_cos.max_element() <= 0.0 {
                     continue;
                 }
-                let beta = Vec3::new(20.0 * weyl(i, 4), 15.0 * weyl(i, 5), 10.0);
+                let beta = Vec3A::new(20.0 * weyl(i, 4), 15.0 * weyl(i, 5), 10.0);
                 let r2 = crate::chapters::ppm::radius2_schedule(r * r, 1 + (i as u32 % 9), 2.0 / 3.0);
                 out.push([n3(beta).as_slice(), n3(e.f_cos).as_slice(), &[f64::from(cos), f64::from(0.1 + 0.9 * weyl(i, 6)), f64::from(r2), 262_144.0]].concat());
             }
@@ -1004,7 +1005,7 @@ fn knn_run(x: &[f64], push: impl Fn(&mut Vec<(f32, u32)>, usize, f32, u32)) -> V
     kept
 }
 
-type EstimateFn = fn(&[(f32, &crate::chapters::photons::Photon)], Vec3, f32, usize, u32, f32, Option<f32>, &dyn Fn(Vec3) -> Vec3) -> Vec3;
+type EstimateFn = fn(&[(f32, &crate::chapters::photons::Photon)], Vec3A, f32, usize, u32, f32, Option<f32>, &dyn Fn(Vec3A) -> Vec3A) -> Vec3A;
 
 /// Runs a radiance estimate on the photons of the input (see the exercise's input names).
 fn estimate_run(x: &[f64], est: EstimateFn) -> Vec<f64> {
@@ -1015,7 +1016,7 @@ fn estimate_run(x: &[f64], est: EstimateFn) -> Vec<f64> {
     let photons: Vec<(f32, Photon)> = x[11..]
         .chunks(8)
         .filter(|c| c.len() == 8)
-        .map(|c| (c[0] as f32, Photon::new(Vec3::ZERO, v3(&c[1..4]), v3(&c[4..7]), c[7] as u32)))
+        .map(|c| (c[0] as f32, Photon::new(Vec3A::ZERO, v3(&c[1..4]), v3(&c[4..7]), c[7] as u32)))
         .collect();
     let found: Vec<(f32, &Photon)> = photons.iter().map(|(d, p)| (*d, p)).collect();
     three(est(&found, n, f(x[3]), x[4] as usize, x[5] as u32, f(x[6]), cone, &|_| fr))

@@ -669,13 +669,13 @@ pub fn picture(e: &Exercise, out: &Path) -> Result<f64, String> {
             .zip(&reference.pixels)
             .map(|(a, b)| {
                 let d = ((a.x + a.y + a.z) - (b.x + b.y + b.z)) / (3.0 * m.max(1e-6));
-                if d >= 0.0 { glam::Vec3::new(d, 0.0, 0.0) } else { glam::Vec3::new(0.0, 0.0, -d) }
+                if d >= 0.0 { glam::Vec3A::new(d, 0.0, 0.0) } else { glam::Vec3A::new(0.0, 0.0, -d) }
             })
             .collect(),
     };
     let tiles = [(up(&theirs), "yours"), (up(&reference), "reference"), (up(&diff), "yours - reference")];
     let (tw, th) = (tiles[0].0.width, tiles[0].0.height);
-    let mut canvas = Canvas::new(3 * (tw + 4), th + 24, glam::Vec3::splat(0.02));
+    let mut canvas = Canvas::new(3 * (tw + 4), th + 24, glam::Vec3A::splat(0.02));
     for (k, (img, label)) in tiles.iter().enumerate() {
         let x = k as u32 * (tw + 4);
         canvas.blit(img, x, 20, 1.0);
@@ -739,15 +739,15 @@ pub fn scaled(got: &[f64], expected: &[f64], factor: f64) -> bool {
     any
 }
 
-/// A `Vec3` from three numbers.
+/// A `Vec3A` from three numbers.
 #[must_use]
-pub fn v3(x: &[f64]) -> glam::Vec3 {
-    glam::Vec3::new(x[0] as f32, x[1] as f32, x[2] as f32)
+pub fn v3(x: &[f64]) -> glam::Vec3A {
+    glam::Vec3A::new(x[0] as f32, x[1] as f32, x[2] as f32)
 }
 
-/// The three numbers of a `Vec3`.
+/// The three numbers of a `Vec3A`.
 #[must_use]
-pub fn n3(v: glam::Vec3) -> [f64; 3] {
+pub fn n3(v: glam::Vec3A) -> [f64; 3] {
     [f64::from(v.x), f64::from(v.y), f64::from(v.z)]
 }
 

@@ -30,7 +30,7 @@ use crate::geometry::Ray;
 use crate::record::{self, Join, Side};
 use crate::sampling::Heuristic;
 use crate::scene::Scene;
-use glam::Vec3;
+use glam::Vec3A;
 
 pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "pt",
@@ -52,9 +52,9 @@ impl PathTracer {
     }
 
     /// The radiance arriving along `ray` from the scene, estimated by one path.
-    pub fn radiance(&self, scene: &Scene, settings: &Settings, mut ray: Ray, rng: &mut Rng) -> Vec3 {
-        let mut l = Vec3::ZERO;
-        let mut beta = Vec3::ONE;
+    pub fn radiance(&self, scene: &Scene, settings: &Settings, mut ray: Ray, rng: &mut Rng) -> Vec3A {
+        let mut l = Vec3A::ZERO;
+        let mut beta = Vec3A::ONE;
         // The density with which the last bounce chose its direction (solid angle), and whether it was
         // a delta event: MIS needs it when that direction hits a light. The camera ray counts as delta.
         let mut prev_pdf_w = 1.0;
@@ -65,9 +65,9 @@ impl PathTracer {
                 if self.hittable_lights {
                     if let Some(bg) = scene.background {
                         let light = &scene.lights[bg as usize];
-                        let w = self.mis_emitter_hit(scene, settings, bg, prev_delta, prev_pdf_w, || light.pdf_li(prev_p, Vec3::ZERO, Vec3::ZERO));
-                        l += beta * light.emitted(Vec3::ZERO, ray.d) * w;
-                        record::background_hit(scene, bg, prev_p, ray.d, segments + 1, w, beta * light.emitted(Vec3::ZERO, ray.d) * w);
+                        let w = self.mis_emitter_hit(scene, settings, bg, prev_delta, prev_pdf_w, || light.pdf_li(prev_p, Vec3A::ZERO, Vec3A::ZERO));
+                        l += beta * light.emitted(Vec3A::ZERO, ray.d) * w;
+                        record::background_hit(scene, bg, prev_p, ray.d, segments + 1, w, beta * light.emitted(Vec3A::ZERO, ray.d) * w);
                     }
                 }
                 break;

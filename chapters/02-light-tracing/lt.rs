@@ -29,7 +29,7 @@ use crate::render::{for_each_light_path, Algorithm, AlgorithmEntry, Settings, Sp
 use crate::record::{self, Event, Join, Side};
 use crate::rng::Rng;
 use crate::scene::Scene;
-use glam::Vec3;
+use glam::Vec3A;
 
 pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "lt",
@@ -146,7 +146,7 @@ pub fn camera_importance(plane_distance: f32, cos: f32) -> f32 {
 /// importance ([`camera_importance`]) and N the light paths of the iteration. Exercise ch02-splat.
 #[must_use]
 #[inline]
-pub fn splat(beta: Vec3, f_cos: Vec3, importance: f32, distance: f32, paths: f32) -> Vec3 {
+pub fn splat(beta: Vec3A, f_cos: Vec3A, importance: f32, distance: f32, paths: f32) -> Vec3A {
     if crate::exercises::on(crate::exercises::id::CH02_SPLAT) {
         return crate::exercises::ch02_splat::splat(beta, f_cos, importance, distance, paths);
     }

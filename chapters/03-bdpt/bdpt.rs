@@ -53,7 +53,7 @@ use crate::record::{self, Event, Join, LightEnd, Side};
 use crate::render::{for_each_pixel_splatting, Algorithm, AlgorithmEntry, Settings, Splats, DOMAIN_LIGHT};
 use crate::rng::Rng;
 use crate::scene::{Intersection, Scene};
-use glam::Vec3;
+use glam::Vec3A;
 
 pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "bdpt",
@@ -159,7 +159,7 @@ impl Bdpt {
         light_rng: &mut Rng,
         light_vertices: &mut Vec<PathVertex>,
         splats: &mut Splats,
-    ) -> Vec3 {
+    ) -> Vec3A {
         light_vertices.clear();
         self.light_subpath(scene, settings, ctx, light_rng, light_vertices, splats);
         self.camera_subpath(scene, settings, ctx, raster, cam_rng, light_vertices)
@@ -215,7 +215,7 @@ impl Bdpt {
 
     /// The camera half of a sample: the camera subpath with its s = 0, s = 1 and s ≥ 2 techniques,
     /// joined to `light_vertices` (this sample's light subpath).
-    pub fn camera_subpath(&self, scene: &Scene, settings: &Settings, ctx: &MisContext, raster: glam::Vec2, cam_rng: &mut Rng, light_vertices: &[PathVertex]) -> Vec3 {
+    pub fn camera_subpath(&self, scene: &Scene, settings: &Settings, ctx: &MisContext, raster: glam::Vec2, cam_rng: &mut Rng, light_vertices: &[PathVertex]) -> Vec3A {
         let (max, only) = (settings.max_length, self.technique);
         let wants = |s, t| self.wanted(s, t);
         let weight = |w: f32, weighted: bool| if weighted { w } else { 1.0 };
@@ -223,16 +223,16 @@ impl Bdpt {
         let camera_segments = only.map_or(max, |x| x.t.saturating_sub(1).min(max));
         let camera = &scene.camera;
         if camera_segments == 0 {
-            return Vec3::ZERO;
+            return Vec3A::ZERO;
         }
 
         // --- The camera subpath. ---
         let dir = camera.direction(raster);
         let mut mis = ctx.camera_start(camera_importance(camera.plane_distance, dir.dot(camera.forward)));
         let mut ray = Ray::new(camera.position, dir);
-        let mut beta = Vec3::ONE;
+        let mut beta = Vec3A::ONE;
         let mut prev = camera.position;
-        let mut l = Vec3::ZERO;
+        let mut l = Vec3A::ZERO;
         for j in 1..=camera_segments {
             // z_j, the camera subpath's (j+1)-th vertex: t = j + 1.
             let t = j + 1;
@@ -275,7 +275,7 @@ impl Bdpt {
                     if let Some(weighted) = wants(1, t) {
                         let (value, w, end) = self.light_sample(scene, ctx, &mis, &hit, &bsdf, q, li, pick, u, weighted);
                         l += beta * value;
-                        if let Some(end) = end.filter(|_| value != Vec3::ZERO) {
+                        if let Some(end) = end.filter(|_| value != Vec3A::ZERO) {
                             record::camera_join(Join::LightSample, 1, t, end.point, hit.p, Some(end), w, beta * value);
                         }
                     }
@@ -288,7 +288,7 @@ impl Bdpt {
                     if let Some(weighted) = wants(y.length + 1, t) {
                         let (value, w) = self.connect(scene, ctx, y, &mis, &hit, &bsdf, q, weighted);
                         l += beta * value;
-                        if value != Vec3::ZERO {
+                        if value != Vec3A::ZERO {
                             record::camera_join(Join::Connection, y.length + 1, t, y.hit.p, hit.p, None, w, beta * value);
                         }
                     }
@@ -340,12 +340,12 @@ impl Bdpt {
     /// with probability `pick`, sampled with `u`. Returns the value (before the camera subpath's
     /// throughput), its MIS weight and, for the recorder, the point on the light.
     #[allow(clippy::too_many_arguments)]
-    pub fn light_sample(&self, scene: &Scene, ctx: &MisContext, mis: &SubpathMis, hit: &Intersection, bsdf: &Bsdf, q: f32, li: usize, pick: f32, u: glam::Vec2, weighted: bool) -> (Vec3, f32, Option<LightEnd>) {
+    pub fn light_sample(&self, scene: &Scene, ctx: &MisContext, mis: &SubpathMis, hit: &Intersection, bsdf: &Bsdf, q: f32, li: usize, pick: f32, u: glam::Vec2, weighted: bool) -> (Vec3A, f32, Option<LightEnd>) {
         let light = &scene.lights[li];
-        let Some(ls) = light.sample_li(hit.p, u) else { return (Vec3::ZERO, 0.0, None) };
+        let Some(ls) = light.sample_li(hit.p, u) else { return (Vec3A::ZERO, 0.0, None) };
         let e = bsdf.eval(ls.wi, Mode::Radiance);
         if e.f_cos.max_element() <= 0.0 {
-            return (Vec3::ZERO, 0.0, None);
+            return (Vec3A::ZERO, 0.0, None);
         }
         let w = if weighted {
             // The light's normal at the sample, for its emission density toward the receiver.
@@ -363,7 +363,7 @@ impl Bdpt {
         };
         let value = e.f_cos * ls.value * (w / pick);
         if !scene.unoccluded(hit, ls.wi, &ls.target) {
-            return (Vec3::ZERO, w, None);
+            return (Vec3A::ZERO, w, None);
         }
         // The point on the light, for the recorder only.
         (value, w, record::enabled().then(|| record::light_sample_end(scene, li, pick, hit.p, &ls)))
@@ -372,21 +372,21 @@ impl Bdpt {
     /// s ≥ 2: light vertex `y` joined to camera vertex `hit` (BSDF `bsdf`, survival `q`): the value
     /// and its MIS weight.
     #[allow(clippy::too_many_arguments)]
-    pub fn connect(&self, scene: &Scene, ctx: &MisContext, y: &PathVertex, mis: &SubpathMis, hit: &Intersection, bsdf: &Bsdf, q: f32, weighted: bool) -> (Vec3, f32) {
+    pub fn connect(&self, scene: &Scene, ctx: &MisContext, y: &PathVertex, mis: &SubpathMis, hit: &Intersection, bsdf: &Bsdf, q: f32, weighted: bool) -> (Vec3A, f32) {
         let v = y.hit.p - hit.p;
         let d2 = v.length_squared();
         if !(d2 > 0.0) {
-            return (Vec3::ZERO, 0.0);
+            return (Vec3A::ZERO, 0.0);
         }
         let dir = v / d2.sqrt();
         let ec = bsdf.eval(dir, Mode::Radiance);
         if ec.f_cos.max_element() <= 0.0 {
-            return (Vec3::ZERO, 0.0);
+            return (Vec3A::ZERO, 0.0);
         }
-        let Some(light_bsdf) = y.bsdf(scene) else { return (Vec3::ZERO, 0.0) };
+        let Some(light_bsdf) = y.bsdf(scene) else { return (Vec3A::ZERO, 0.0) };
         let el = light_bsdf.eval(-dir, Mode::Importance);
         if el.f_cos.max_element() <= 0.0 {
-            return (Vec3::ZERO, 0.0);
+            return (Vec3A::ZERO, 0.0);
         }
         let w = if weighted {
             let ql = light_bsdf.continuation();
@@ -398,7 +398,7 @@ impl Bdpt {
         };
         let value = connection(y.beta, ec.f_cos, el.f_cos, d2, w);
         let target = Target::Surface { p: y.hit.p, err: y.hit.err, n: y.hit.ng, prim: y.hit.prim };
-        if scene.unoccluded(hit, dir, &target) { (value, w) } else { (Vec3::ZERO, w) }
+        if scene.unoccluded(hit, dir, &target) { (value, w) } else { (Vec3A::ZERO, w) }
     }
 }
 
@@ -408,7 +408,7 @@ impl Bdpt {
 /// `light_f_cos` (Veach 1997, eq. 10.8), times the MIS weight `weight`. Exercise ch03-connection.
 #[must_use]
 #[inline]
-pub fn connection(light_beta: Vec3, camera_f_cos: Vec3, light_f_cos: Vec3, dist2: f32, weight: f32) -> Vec3 {
+pub fn connection(light_beta: Vec3A, camera_f_cos: Vec3A, light_f_cos: Vec3A, dist2: f32, weight: f32) -> Vec3A {
     if crate::exercises::on(crate::exercises::id::CH03_CONNECTION) {
         return crate::exercises::ch03_connection::connection(light_beta, camera_f_cos, light_f_cos, dist2, weight);
     }
@@ -420,25 +420,25 @@ pub fn connection(light_beta: Vec3, camera_f_cos: Vec3, light_f_cos: Vec3, dist2
 /// s = 0 on the background: the camera subpath z_0 … z_{j−1} left the scene in direction `d`.
 /// Returns the radiance there and the technique's MIS weight (tech. rep. (42), (43), (37)).
 #[must_use]
-pub fn background_seen(scene: &Scene, ctx: &MisContext, mis: &SubpathMis, d: Vec3, j: u32) -> (Vec3, f32) {
-    let Some(bg) = scene.background else { return (Vec3::ZERO, 0.0) };
+pub fn background_seen(scene: &Scene, ctx: &MisContext, mis: &SubpathMis, d: Vec3A, j: u32) -> (Vec3A, f32) {
+    let Some(bg) = scene.background else { return (Vec3A::ZERO, 0.0) };
     let light = &scene.lights[bg as usize];
     let w = if j == 1 {
         1.0 // seen directly: no other technique can make a one-segment path to infinity
     } else {
         // Unlike the MIS sums, the background needs no distance update.
         let pick = scene.light_pmf(bg);
-        let (pa, pw) = light.pdf_le(Vec3::ZERO, -d, scene.bound_radius);
+        let (pa, pw) = light.pdf_le(Vec3A::ZERO, -d, scene.bound_radius);
         ctx.weight_emitter_hit(mis, pick * direct_pdf(light), pick * pa * pw)
     };
-    (light.emitted(Vec3::ZERO, d), w)
+    (light.emitted(Vec3A::ZERO, d), w)
 }
 
 /// s = 0 on an emitter: the camera vertex `hit` lies on light `li`, which emits `le` toward the
 /// previous vertex. Returns (li, le, the technique's MIS weight), or `None` if it emits nothing
 /// that way (tech. rep. (42), (43), (37)).
 #[must_use]
-pub fn emitter_seen(scene: &Scene, ctx: &MisContext, mis: &SubpathMis, hit: &Intersection) -> Option<(u32, Vec3, f32)> {
+pub fn emitter_seen(scene: &Scene, ctx: &MisContext, mis: &SubpathMis, hit: &Intersection) -> Option<(u32, Vec3A, f32)> {
     let li = hit.light()?;
     let light = &scene.lights[li as usize];
     let le = light.emitted(hit.ng, hit.wo);

@@ -10,7 +10,7 @@ use crate::chapters::techniques::{recorded_path, LightEnd, PathDensities};
 use crate::diagram::{candidates, group, record_items, vertex_legend, vertex_mark, DiagramEntry, DiagramOptions, Drawing, Ink, Item, Key, Mark, Panel, Projection, View};
 use crate::record::Event;
 use crate::scene::Scene;
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3A};
 
 pub const DIAGRAM: DiagramEntry = DiagramEntry {
     kind: "techniques",
@@ -20,7 +20,7 @@ pub const DIAGRAM: DiagramEntry = DiagramEntry {
 };
 
 /// The position of vertex i of a full path (x₀ of an infinite light: a point back along its light).
-fn path_point(scene: &Scene, path: &crate::chapters::techniques::FullPath, i: usize) -> Vec3 {
+fn path_point(scene: &Scene, path: &crate::chapters::techniques::FullPath, i: usize) -> Vec3A {
     if i == 0 {
         return match path.x0 {
             LightEnd::Point(p, _) => p,
@@ -71,7 +71,7 @@ pub fn techniques(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> 
             let specular = path.surf.iter().any(|v| v.delta_pdf.is_some());
             // Prefer k = 3 or 4, then no specular vertex, then long segments (a path across the
             // scene, not into a corner), then the earlier pixel.
-            let pts: Vec<Vec3> = (0..=path.surf.len() + 1).map(|i| path_point(scene, &path, i)).collect();
+            let pts: Vec<Vec3A> = (0..=path.surf.len() + 1).map(|i| path_point(scene, &path, i)).collect();
             let shortest = pts.windows(2).map(|w| (w[1] - w[0]).length()).fold(f32::INFINITY, f32::min) / scene.bound_radius;
             let score = if (3..=4).contains(&k) { 1 << 40 } else { k.min(6) << 36 } - (i64::from(specular) << 34) + ((shortest.min(1.0) * 1000.0) as i64) * 100 - order as i64;
             if best.as_ref().is_none_or(|(b, _, _)| score > *b) {

@@ -12,7 +12,7 @@ use crate::record::{self, Event, Side};
 use crate::rng::Rng;
 use crate::sampling::{uniform_sphere_pdf, Heuristic};
 use crate::scene::{Intersection, Scene};
-use glam::Vec3;
+use glam::Vec3A;
 
 // ---------------------------------------------------------------------------------------------
 // The MIS bookkeeping: pure functions of densities, shared by BDPT and VCM and replayed by the tests.
@@ -248,7 +248,7 @@ pub fn pdf_w_to_a(pdf_w: f32, dist2: f32, cos: f32) -> f32 {
 pub struct PathVertex {
     pub hit: Intersection,
     /// Throughput of the subpath up to here: f(ȳ)/p(ȳ), the flux the vertex carries.
-    pub beta: Vec3,
+    pub beta: Vec3A,
     /// Segments from the light to this vertex (y_i has i).
     pub length: u32,
     pub mis: SubpathMis,
@@ -268,8 +268,8 @@ impl PathVertex {
 pub struct LightOrigin {
     pub light: usize,
     pub pick: f32,
-    pub point: Vec3,
-    pub surface: Option<(Vec3, Vec3, u32)>,
+    pub point: Vec3A,
+    pub surface: Option<(Vec3A, Vec3A, u32)>,
     pub pdf_a: f32,
 }
 
@@ -328,7 +328,7 @@ pub fn trace_light_subpath<'a>(
 /// Inlined, so the ray is not copied out of a return slot (see [`Scene::intersect`]).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn extend(ctx: &MisContext, bsdf: &Bsdf, hit: &Intersection, q: f32, mode: Mode, rng: &mut Rng, mis: &mut SubpathMis, beta: &mut Vec3) -> Option<Ray> {
+pub fn extend(ctx: &MisContext, bsdf: &Bsdf, hit: &Intersection, q: f32, mode: Mode, rng: &mut Rng, mis: &mut SubpathMis, beta: &mut Vec3A) -> Option<Ray> {
     let bs = bsdf.sample(rng.uniform(), rng.uniform2(), mode)?;
     if q < 1.0 && rng.uniform() >= q {
         return None;

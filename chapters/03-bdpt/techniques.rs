@@ -11,18 +11,19 @@
 use crate::bsdf::{Bsdf, Mode};
 use crate::chapters::subpath::{direct_pdf, is_infinite};
 use crate::light::Light;
+use crate::math::unit;
 use crate::record::{Event, LightEnd as LightEndRecord, Side};
 use crate::sampling::Heuristic;
 use crate::scene::{Intersection, Scene};
-use glam::Vec3;
+use glam::Vec3A;
 
 /// The light end of a path: a point (area and point lights) or a direction (infinite lights).
 #[derive(Clone, Copy, Debug)]
 pub enum LightEnd {
     /// Position and emission-side normal (any unit vector for point lights).
-    Point(Vec3, Vec3),
+    Point(Vec3A, Vec3A),
     /// The direction light travels, from the light into the scene.
-    Direction(Vec3),
+    Direction(Vec3A),
 }
 
 /// A surface vertex, with the discrete probability of its delta component if it is specular.
@@ -63,7 +64,7 @@ impl PathDensities<'_> {
         &self.scene.lights[self.path.light]
     }
     #[must_use]
-    pub fn pos(&self, i: usize) -> Vec3 {
+    pub fn pos(&self, i: usize) -> Vec3A {
         if i == self.k() {
             self.scene.camera.position
         } else if i == 0 {
@@ -77,11 +78,11 @@ impl PathDensities<'_> {
     }
     /// Unit direction from x_i to x_j.
     #[must_use]
-    pub fn dir(&self, i: usize, j: usize) -> Vec3 {
+    pub fn dir(&self, i: usize, j: usize) -> Vec3A {
         match (self.path.x0, i, j) {
             (LightEnd::Direction(d), 0, _) => d,
             (LightEnd::Direction(d), _, 0) => -d,
-            _ => (self.pos(j) - self.pos(i)).normalize(),
+            _ => unit(self.pos(j) - self.pos(i)),
         }
     }
     #[must_use]
@@ -94,7 +95,7 @@ impl PathDensities<'_> {
     }
     /// |cos| at surface vertex x_i (or at the light point x_0) of direction `w`.
     #[must_use]
-    pub fn cos(&self, i: usize, w: Vec3) -> f32 {
+    pub fn cos(&self, i: usize, w: Vec3A) -> f32 {
         if i == 0 {
             match (self.light(), self.path.x0) {
                 (Light::Triangle { .. } | Light::Sphere { .. }, LightEnd::Point(_, n)) => n.dot(w).abs(),

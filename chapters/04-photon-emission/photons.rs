@@ -42,7 +42,7 @@ use crate::bsdf::Mode;
 use crate::geometry::Ray;
 use crate::rng::Rng;
 use crate::scene::Scene;
-use glam::Vec3;
+use glam::Vec3A;
 use rayon::prelude::*;
 
 pub use crate::chapters::photon_record::{decode_rgbe, encode_direction, encode_rgbe, fast_atan2, Photon};
@@ -187,7 +187,7 @@ pub fn choose_light(powers: &[f32], u: f32) -> (usize, f32) {
 /// ch04-roulette.
 #[must_use]
 #[inline]
-pub fn roulette(flux: Vec3, weight: Vec3, draw: impl FnOnce() -> f32) -> Option<Vec3> {
+pub fn roulette(flux: Vec3A, weight: Vec3A, draw: impl FnOnce() -> f32) -> Option<Vec3A> {
     if crate::exercises::on(crate::exercises::id::CH04_ROULETTE) {
         return crate::exercises::ch04_roulette::roulette(flux, weight, draw);
     }
@@ -203,7 +203,7 @@ pub fn roulette(flux: Vec3, weight: Vec3, draw: impl FnOnce() -> f32) -> Option<
 /// Emits one photon: its first ray and its flux Φ_p = L_e cos θ / (P_l p_A p_ω) (per emitted photon;
 /// the map's `scale` divides by their number). `None` if the sample carries nothing.
 #[must_use]
-pub fn emit_photon(scene: &Scene, rng: &mut Rng) -> Option<(Ray, Vec3)> {
+pub fn emit_photon(scene: &Scene, rng: &mut Rng) -> Option<(Ray, Vec3A)> {
     let u = rng.uniform();
     let (li, pick) = if crate::exercises::on(crate::exercises::id::CH04_CHOOSE_LIGHT) {
         let powers: Vec<f32> = (0..scene.lights.len()).map(|i| scene.light_pmf(i as u32)).collect();

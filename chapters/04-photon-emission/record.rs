@@ -4,7 +4,7 @@
 //! a polynomial atan2 so that encoding costs little.
 
 use crate::hashgrid::Located;
-use glam::Vec3;
+use glam::Vec3A;
 use std::f32::consts::PI;
 use std::sync::LazyLock;
 
@@ -52,28 +52,28 @@ impl Photon {
     /// A photon at `position` that arrived from direction `from` with `flux`, after `segments`
     /// segments from the light.
     #[must_use]
-    pub fn new(position: Vec3, from: Vec3, flux: Vec3, segments: u32) -> Self {
+    pub fn new(position: Vec3A, from: Vec3A, flux: Vec3A, segments: u32) -> Self {
         Photon { position: position.to_array(), dir: encode_direction(from), flux: encode_rgbe(flux), axis: Self::NO_AXIS, segments: segments.min(255) as u8 }
     }
 
     #[must_use]
     #[inline]
-    pub fn position(&self) -> Vec3 {
-        Vec3::from_array(self.position)
+    pub fn position(&self) -> Vec3A {
+        Vec3A::from_array(self.position)
     }
 
     /// The unit direction the photon arrived from.
     #[must_use]
     #[inline]
-    pub fn from_direction(&self) -> Vec3 {
+    pub fn from_direction(&self) -> Vec3A {
         let t = &*DIRECTION_TABLE;
         let (i, j) = (self.dir[0] as usize, self.dir[1] as usize);
-        Vec3::new(t[1][i] * t[2][j], t[1][i] * t[3][j], t[0][i])
+        Vec3A::new(t[1][i] * t[2][j], t[1][i] * t[3][j], t[0][i])
     }
 
     #[must_use]
     #[inline]
-    pub fn flux(&self) -> Vec3 {
+    pub fn flux(&self) -> Vec3A {
         decode_rgbe(self.flux)
     }
 }
@@ -83,7 +83,7 @@ impl Photon {
 /// took 8.6 % of `ppm`'s time (`perf`, one thread), with the polynomial 4 %. It is off by less
 /// than 10⁻⁶ rad, so only directions that close to the edge of a step can land in the next one.
 #[must_use]
-pub fn encode_direction(d: Vec3) -> [u8; 2] {
+pub fn encode_direction(d: Vec3A) -> [u8; 2] {
     let z = d.z.clamp(-1.0, 1.0);
     let theta = fast_atan2(((1.0 - z) * (1.0 + z)).sqrt(), z);
     let mut phi = fast_atan2(d.y, d.x);
@@ -125,8 +125,8 @@ pub fn fast_atan2(y: f32, x: f32) -> f32 {
 /// Ward's RGBE: the largest channel v = m · 2^e with m ∈ [½, 1); each channel c is stored as
 /// ⌊c · 256 / 2^e⌋ and the exponent as e + 128. Negative or non-finite channels are stored as 0.
 #[must_use]
-pub fn encode_rgbe(c: Vec3) -> [u8; 4] {
-    let c = Vec3::select(c.is_finite_mask(), c.max(Vec3::ZERO), Vec3::ZERO);
+pub fn encode_rgbe(c: Vec3A) -> [u8; 4] {
+    let c = Vec3A::select(c.is_finite_mask(), c.max(Vec3A::ZERO), Vec3A::ZERO);
     let v = c.max_element();
     if !(v >= 1e-30) {
         return [0; 4];
@@ -140,17 +140,17 @@ pub fn encode_rgbe(c: Vec3) -> [u8; 4] {
 
 #[must_use]
 #[inline]
-pub fn decode_rgbe(b: [u8; 4]) -> Vec3 {
+pub fn decode_rgbe(b: [u8; 4]) -> Vec3A {
     if b[3] == 0 {
-        return Vec3::ZERO;
+        return Vec3A::ZERO;
     }
     let f = 2f32.powi(b[3] as i32 - (128 + 8));
-    Vec3::new(b[0] as f32 + 0.5, b[1] as f32 + 0.5, b[2] as f32 + 0.5) * f
+    Vec3A::new(b[0] as f32 + 0.5, b[1] as f32 + 0.5, b[2] as f32 + 0.5) * f
 }
 
 impl Located for Photon {
     #[inline]
-    fn location(&self) -> Vec3 {
+    fn location(&self) -> Vec3A {
         self.position()
     }
 }

@@ -36,7 +36,7 @@
 //! The book's page: `book/src/ch05-kd-tree.md`. Tests: `tests/ch05_kdtree.rs`.
 
 use crate::chapters::photons::Photon;
-use glam::Vec3;
+use glam::Vec3A;
 
 /// A left-balanced kd-tree over photons, in heap order: node i (1-based) is `nodes[i − 1]`.
 #[derive(Clone, Debug, Default)]
@@ -104,7 +104,7 @@ impl KdTree {
     /// The (at most) `k` photons nearest to `x` within distance √`max_r2`, into `out` as
     /// (squared distance, photon), in no particular order. Returns the squared radius that bounds them:
     /// the k-th distance if k were found, else `max_r2`.
-    pub fn nearest<'a>(&'a self, x: Vec3, k: usize, max_r2: f32, out: &mut Vec<(f32, &'a Photon)>) -> f32 {
+    pub fn nearest<'a>(&'a self, x: Vec3A, k: usize, max_r2: f32, out: &mut Vec<(f32, &'a Photon)>) -> f32 {
         out.clear();
         if k == 0 || self.is_empty() {
             return max_r2;
@@ -123,7 +123,7 @@ impl KdTree {
     /// The photon nearest to `x` within distance √`max_r2` among those `accept` takes, with its
     /// squared distance: the search of [`KdTree::nearest`] with k = 1, where a photon is a candidate
     /// only if accepted (chapter 7's precomputed radiance wants the nearest with a similar normal).
-    pub fn nearest_where(&self, x: Vec3, max_r2: f32, accept: impl Fn(&Photon) -> bool) -> Option<(f32, &Photon)> {
+    pub fn nearest_where(&self, x: Vec3A, max_r2: f32, accept: impl Fn(&Photon) -> bool) -> Option<(f32, &Photon)> {
         let mut best = None;
         let mut r2 = max_r2;
         if !self.is_empty() {
@@ -139,7 +139,7 @@ impl KdTree {
 
     /// The search of both (Jensen 2001, §6.3.2, `locate_photons`) from node `i`: every photon nearer
     /// to x than √`r2` is handed to `visit(photon, d², r2)`, which may shrink the radius.
-    fn locate<'a, F: FnMut(&'a Photon, f32, &mut f32)>(&'a self, i: usize, x: Vec3, r2: &mut f32, visit: &mut F) {
+    fn locate<'a, F: FnMut(&'a Photon, f32, &mut f32)>(&'a self, i: usize, x: Vec3A, r2: &mut f32, visit: &mut F) {
         let n = self.nodes.len();
         let p = &self.nodes[i - 1];
         // The node itself first (Jensen tries it last): it lies on its splitting plane, so when it
@@ -165,13 +165,13 @@ impl KdTree {
     }
 
     /// Calls `f(photon, squared distance)` for every photon within distance √`r2` of `x`.
-    pub fn within<F: FnMut(&Photon, f32)>(&self, x: Vec3, r2: f32, mut f: F) {
+    pub fn within<F: FnMut(&Photon, f32)>(&self, x: Vec3A, r2: f32, mut f: F) {
         if !self.is_empty() {
             self.range(1, x, r2, &mut f);
         }
     }
 
-    fn range<F: FnMut(&Photon, f32)>(&self, i: usize, x: Vec3, r2: f32, f: &mut F) {
+    fn range<F: FnMut(&Photon, f32)>(&self, i: usize, x: Vec3A, r2: f32, f: &mut F) {
         let n = self.nodes.len();
         let p = &self.nodes[i - 1];
         let axis = p.axis as usize;
@@ -271,7 +271,7 @@ fn partition(seg: &mut [Photon]) {
         seg[0].axis = Photon::NO_AXIS;
         return;
     }
-    let (lo, hi) = seg.iter().fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(lo, hi), p| {
+    let (lo, hi) = seg.iter().fold((Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY)), |(lo, hi), p| {
         (lo.min(p.position()), hi.max(p.position()))
     });
     let e = hi - lo;

@@ -43,7 +43,7 @@ use crate::options::{require, OptionSpec, Options};
 use crate::render::{for_each_pixel_splatting, Algorithm, AlgorithmEntry, Settings};
 use crate::rng::Rng;
 use crate::scene::{Intersection, Scene};
-use glam::Vec3;
+use glam::Vec3A;
 
 pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "pm-direct",
@@ -184,25 +184,25 @@ impl EstimateOptions {
 
 /// L_r(x, ω_o) from the photons of `map` around the surface point `hit` (BSDF `bsdf`, oriented for
 /// ω_o = `hit.wo`). `scratch` is reused memory for the k nearest.
-pub fn radiance_estimate<'m>(map: &'m SearchMap, hit: &Intersection, bsdf: &Bsdf, o: &EstimateOptions, scratch: &mut Vec<(f32, &'m Photon)>) -> Vec3 {
+pub fn radiance_estimate<'m>(map: &'m SearchMap, hit: &Intersection, bsdf: &Bsdf, o: &EstimateOptions, scratch: &mut Vec<(f32, &'m Photon)>) -> Vec3A {
     // The side of the surface the estimate is for: that of ω_o.
     let n = hit.facing_normal();
     let ns = bsdf.shading_normal();
     if let Some(f) = bsdf.lambertian() {
         // The same f_r for every photon in front (the estimate drops those behind n): no BSDF
         // evaluation per photon.
-        return estimate_with(map, hit.p, n, o, scratch, |wi| if wi.dot(ns) > 0.0 { f } else { Vec3::ZERO });
+        return estimate_with(map, hit.p, n, o, scratch, |wi| if wi.dot(ns) > 0.0 { f } else { Vec3A::ZERO });
     }
     estimate_with(map, hit.p, n, o, scratch, |wi| {
         // eval gives f · |cos θ_i|; the estimate wants f alone (the flux already counts the cosine).
         let cos = wi.dot(ns).abs();
-        if cos > 0.0 { bsdf.eval(wi, Mode::Radiance).f_cos / cos } else { Vec3::ZERO }
+        if cos > 0.0 { bsdf.eval(wi, Mode::Radiance).f_cos / cos } else { Vec3A::ZERO }
     })
 }
 
 /// Σ_p f(ω_p) Φ_p w_p / area over the photons around `x` on the side of normal `n`: the radiance
 /// estimate with f = f_r, or the irradiance with f = 1.
-pub fn estimate_with<'m>(map: &'m SearchMap, x: Vec3, n: Vec3, o: &EstimateOptions, scratch: &mut Vec<(f32, &'m Photon)>, f: impl Fn(Vec3) -> Vec3) -> Vec3 {
+pub fn estimate_with<'m>(map: &'m SearchMap, x: Vec3A, n: Vec3A, o: &EstimateOptions, scratch: &mut Vec<(f32, &'m Photon)>, f: impl Fn(Vec3A) -> Vec3A) -> Vec3A {
     let r2 = map.tree.nearest(x, o.k, o.max_r2, scratch);
     estimate_from_photons(scratch, n, r2, o.min_photons, o.max_photon_segments, map.scale, o.cone, &f)
 }
@@ -218,16 +218,16 @@ pub fn estimate_with<'m>(map: &'m SearchMap, x: Vec3, n: Vec3, o: &EstimateOptio
 /// ch06-radiance-estimate.
 #[must_use]
 #[allow(clippy::too_many_arguments)]
-pub fn estimate_from_photons(found: &[(f32, &Photon)], n: Vec3, r2: f32, min_photons: usize, max_segments: u32, scale: f32, cone: Option<f32>, f: &dyn Fn(Vec3) -> Vec3) -> Vec3 {
+pub fn estimate_from_photons(found: &[(f32, &Photon)], n: Vec3A, r2: f32, min_photons: usize, max_segments: u32, scale: f32, cone: Option<f32>, f: &dyn Fn(Vec3A) -> Vec3A) -> Vec3A {
     if crate::exercises::on(crate::exercises::id::CH06_RADIANCE_ESTIMATE) {
         return crate::exercises::ch06_radiance_estimate::estimate_from_photons(found, n, r2, min_photons, max_segments, scale, cone, f);
     }
     // solution ch06-radiance-estimate
     if found.len() < min_photons || !(r2 > 0.0) {
-        return Vec3::ZERO;
+        return Vec3A::ZERO;
     }
     let r = r2.sqrt();
-    let mut sum = Vec3::ZERO;
+    let mut sum = Vec3A::ZERO;
     for &(d2, p) in found {
         if p.segments as u32 > max_segments {
             continue;
@@ -268,7 +268,7 @@ pub struct SpecularEnd<'s> {
     pub hit: Intersection,
     pub bsdf: Bsdf<'s>,
     /// The throughput of the specular bounces on the way.
-    pub beta: Vec3,
+    pub beta: Vec3A,
     /// The segment that reached `hit` (counted as the ray's own was, see [`follow_specular`]).
     pub segments: u32,
 }
@@ -278,12 +278,12 @@ pub struct SpecularEnd<'s> {
 /// what the path sees of the lights on the way (the background, emitters), times the
 /// throughput. Returns `None` where the path ends first: it leaves the scene, is absorbed, or runs
 /// out of segments. Chapters 6–8 all start their photon-map lookups so.
-pub fn follow_specular<'s>(scene: &'s Scene, mut ray: Ray, first: u32, max: u32, rng: &mut Rng, mut emitted: Option<&mut Vec3>) -> Option<SpecularEnd<'s>> {
-    let mut beta = Vec3::ONE;
+pub fn follow_specular<'s>(scene: &'s Scene, mut ray: Ray, first: u32, max: u32, rng: &mut Rng, mut emitted: Option<&mut Vec3A>) -> Option<SpecularEnd<'s>> {
+    let mut beta = Vec3A::ONE;
     for segments in first..=max {
         let Some(hit) = scene.intersect(&ray) else {
             if let (Some(bg), Some(e)) = (scene.background, emitted.as_deref_mut()) {
-                *e += beta * scene.lights[bg as usize].emitted(Vec3::ZERO, ray.d);
+                *e += beta * scene.lights[bg as usize].emitted(Vec3A::ZERO, ray.d);
             }
             return None;
         };
@@ -318,8 +318,8 @@ pub struct DirectVisualisation {
 
 impl DirectVisualisation {
     /// Follows `ray` through specular surfaces to the first non-specular one and estimates there.
-    fn radiance<'m>(&self, scene: &Scene, settings: &Settings, map: &'m SearchMap, ray: Ray, rng: &mut Rng, scratch: &mut Vec<(f32, &'m Photon)>) -> Vec3 {
-        let mut l = Vec3::ZERO;
+    fn radiance<'m>(&self, scene: &Scene, settings: &Settings, map: &'m SearchMap, ray: Ray, rng: &mut Rng, scratch: &mut Vec<(f32, &'m Photon)>) -> Vec3A {
+        let mut l = Vec3A::ZERO;
         let Some(end) = follow_specular(scene, ray, 1, settings.max_length, rng, Some(&mut l)) else { return l };
         let o = EstimateOptions::from(scene, &self.photons, settings.max_length - end.segments);
         l + end.beta * radiance_estimate(map, &end.hit, &end.bsdf, &o, scratch)

@@ -50,7 +50,7 @@ use crate::options::{require, OptionSpec, Options};
 use crate::render::{for_each_pixel_splatting, Algorithm, AlgorithmEntry, Settings};
 use crate::rng::Rng;
 use crate::scene::{Intersection, Scene};
-use glam::Vec3;
+use glam::Vec3A;
 use rayon::prelude::*;
 
 pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
@@ -106,11 +106,11 @@ pub struct Maps {
 }
 
 /// The diffuse reflectance of a material (its Lambertian part).
-fn diffuse_albedo(m: &Model) -> Vec3 {
+fn diffuse_albedo(m: &Model) -> Vec3A {
     match *m {
         Model::Diffuse { albedo } => albedo,
         Model::Phong { diffuse, .. } => diffuse,
-        _ => Vec3::ZERO,
+        _ => Vec3A::ZERO,
     }
 }
 
@@ -143,7 +143,7 @@ fn precompute_radiance(scene: &Scene, photons: &PhotonMapOptions, global: &Searc
             let hit = scene.intersect(&ray)?;
             let n = if from.dot(hit.ng) >= 0.0 { hit.ng } else { -hit.ng };
             let kd = diffuse_albedo(&scene.materials[hit.material as usize].model);
-            let e = estimate_with(global, hit.p, n, &o, scratch, |_| Vec3::ONE);
+            let e = estimate_with(global, hit.p, n, &o, scratch, |_| Vec3A::ONE);
             Some(Photon::new(hit.p, n, precomputed_radiance(kd, e), 0))
         })
         .flatten()
@@ -169,8 +169,8 @@ impl PhotonMapping {
     /// Radiance arriving along `ray` (a camera ray): the lights seen directly or through mirrors and
     /// glass (ideal specular reflection or refraction, recursion along one sampled branch), then the
     /// three non-specular parts at the first diffuse or glossy surface.
-    fn radiance<'m>(&self, scene: &Scene, settings: &Settings, maps: &'m Maps, ray: Ray, rng: &mut Rng, scratch: &mut Vec<(f32, &'m Photon)>) -> Vec3 {
-        let mut l = Vec3::ZERO;
+    fn radiance<'m>(&self, scene: &Scene, settings: &Settings, maps: &'m Maps, ray: Ray, rng: &mut Rng, scratch: &mut Vec<(f32, &'m Photon)>) -> Vec3A {
+        let mut l = Vec3A::ZERO;
         let Some(end) = follow_specular(scene, ray, 1, settings.max_length, rng, Some(&mut l)) else { return l };
         if end.segments < settings.max_length {
             l += end.beta * self.shade(scene, settings, maps, &end.hit, &end.bsdf, end.segments, rng, scratch);
@@ -180,8 +180,8 @@ impl PhotonMapping {
 
     /// The three non-specular parts at x = `hit`, reached after `segments` camera segments.
     #[allow(clippy::too_many_arguments)]
-    fn shade<'m>(&self, scene: &Scene, settings: &Settings, maps: &'m Maps, hit: &Intersection, bsdf: &Bsdf, segments: u32, rng: &mut Rng, scratch: &mut Vec<(f32, &'m Photon)>) -> Vec3 {
-        let mut l = Vec3::ZERO;
+    fn shade<'m>(&self, scene: &Scene, settings: &Settings, maps: &'m Maps, hit: &Intersection, bsdf: &Bsdf, segments: u32, rng: &mut Rng, scratch: &mut Vec<(f32, &'m Photon)>) -> Vec3A {
+        let mut l = Vec3A::ZERO;
         // Direct light: one light sample with a shadow ray.
         if !scene.light_distribution.is_empty() {
             let (li, pick) = scene.light_distribution.sample(rng.uniform());
@@ -214,7 +214,7 @@ impl PhotonMapping {
         // Indirect diffuse: final gathering on the global map.
         let g = self.gather_rays;
         if g > 0 && segments + 1 < settings.max_length {
-            let mut sum = Vec3::ZERO;
+            let mut sum = Vec3A::ZERO;
             for _ in 0..g {
                 let Some(bs) = bsdf.sample(rng.uniform(), rng.uniform2(), Mode::Radiance) else { continue };
                 sum += bs.weight * self.gather(scene, settings, maps, hit.spawn(bs.wi), segments + 1, rng, scratch);
@@ -235,8 +235,8 @@ impl PhotonMapping {
     /// What a gather ray brings back: the global map's estimate at the first non-specular surface it
     /// meets (through mirrors and glass), no emission.
     #[allow(clippy::too_many_arguments)]
-    fn gather<'m>(&self, scene: &Scene, settings: &Settings, maps: &'m Maps, ray: Ray, segments: u32, rng: &mut Rng, scratch: &mut Vec<(f32, &'m Photon)>) -> Vec3 {
-        let Some(end) = follow_specular(scene, ray, segments, settings.max_length, rng, None) else { return Vec3::ZERO };
+    fn gather<'m>(&self, scene: &Scene, settings: &Settings, maps: &'m Maps, ray: Ray, segments: u32, rng: &mut Rng, scratch: &mut Vec<(f32, &'m Photon)>) -> Vec3A {
+        let Some(end) = follow_specular(scene, ray, segments, settings.max_length, rng, None) else { return Vec3A::ZERO };
         if let Some(pre) = &maps.precomputed {
             if let Some(v) = lookup_precomputed(pre, &end.hit, scene.bound_radius * self.photons.max_radius) {
                 return end.beta * v;
@@ -252,7 +252,7 @@ impl PhotonMapping {
 /// the radiance it brought back, over `rays` = N rays cast (a ray whose BSDF sample failed counts,
 /// with nothing). Exercise ch07-final-gather.
 #[must_use]
-pub fn final_gather(sum: Vec3, rays: u32) -> Vec3 {
+pub fn final_gather(sum: Vec3A, rays: u32) -> Vec3A {
     if crate::exercises::on(crate::exercises::id::CH07_FINAL_GATHER) {
         return crate::exercises::ch07_final_gather::final_gather(sum, rays);
     }
@@ -265,7 +265,7 @@ pub fn final_gather(sum: Vec3, rays: u32) -> Vec3 {
 /// of reflectance `albedo` sends out under `irradiance` E, L = (ρ / π) · E. Exercise
 /// ch07-precomputed.
 #[must_use]
-pub fn precomputed_radiance(albedo: Vec3, irradiance: Vec3) -> Vec3 {
+pub fn precomputed_radiance(albedo: Vec3A, irradiance: Vec3A) -> Vec3A {
     if crate::exercises::on(crate::exercises::id::CH07_PRECOMPUTED) {
         return crate::exercises::ch07_precomputed::precomputed_radiance(albedo, irradiance);
     }
@@ -275,7 +275,7 @@ pub fn precomputed_radiance(albedo: Vec3, irradiance: Vec3) -> Vec3 {
 }
 
 /// The precomputed radiance nearest to `hit` with a similar normal (cos > 0.9), within `radius`.
-fn lookup_precomputed(pre: &KdTree, hit: &Intersection, radius: f32) -> Option<Vec3> {
+fn lookup_precomputed(pre: &KdTree, hit: &Intersection, radius: f32) -> Option<Vec3A> {
     let n = hit.facing_normal();
     pre.nearest_where(hit.p, radius * radius, |p| p.from_direction().dot(n) > 0.9).map(|(_, p)| p.flux())
 }

@@ -48,7 +48,7 @@ use crate::options::{require, OptionSpec, Options};
 use crate::render::{Algorithm, AlgorithmEntry, Settings, DOMAIN_CAMERA};
 use crate::rng::Rng;
 use crate::scene::{Intersection, Scene};
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3A};
 use rayon::prelude::*;
 use std::f32::consts::PI;
 use std::sync::Mutex;
@@ -95,16 +95,16 @@ pub struct MeasurementPoint {
     pub pixel: u32,
     pub hit: Intersection,
     /// Throughput of the camera path to it (through mirrors and glass).
-    pub weight: Vec3,
+    pub weight: Vec3A,
     /// Squared radius R², photon count N, unnormalised reflected flux τ.
     pub r2: f32,
     pub n: f32,
-    pub tau: Vec3,
+    pub tau: Vec3A,
 }
 
 /// One photon pass's update of a point, given the M photons found and their reflected flux Φ_M
 /// (Hachisuka et al. 2008, §4.2).
-pub fn update(p: &mut MeasurementPoint, m: f32, phi_m: Vec3, alpha: f32) {
+pub fn update(p: &mut MeasurementPoint, m: f32, phi_m: Vec3A, alpha: f32) {
     (p.n, p.r2, p.tau) = ppm_update(p.n, p.r2, p.tau, m, phi_m, alpha);
 }
 
@@ -114,7 +114,7 @@ pub fn update(p: &mut MeasurementPoint, m: f32, phi_m: Vec3, alpha: f32) {
 /// N' = N + αM, shrinks R'² = R² (N + αM) / (N + M), and τ' = (τ + Φ_M) (N + αM) / (N + M).
 /// Returns (N', R'², τ'); nothing changes when M = 0. Exercise ch08-ppm-update.
 #[must_use]
-pub fn ppm_update(n: f32, r2: f32, tau: Vec3, m: f32, phi_m: Vec3, alpha: f32) -> (f32, f32, Vec3) {
+pub fn ppm_update(n: f32, r2: f32, tau: Vec3A, m: f32, phi_m: Vec3A, alpha: f32) -> (f32, f32, Vec3A) {
     if crate::exercises::on(crate::exercises::id::CH08_PPM_UPDATE) {
         return crate::exercises::ch08_ppm_update::ppm_update(n, r2, tau, m, phi_m, alpha);
     }
@@ -137,7 +137,7 @@ enum Search {
 struct State {
     points: Vec<MeasurementPoint>,
     /// Emission seen directly (or through mirrors and glass) per pixel: no photons needed.
-    emitted: Vec<Vec3>,
+    emitted: Vec<Vec3A>,
     photons_emitted: u64,
 }
 
@@ -158,14 +158,14 @@ fn camera_pass(scene: &Scene, settings: &Settings, max_radius: f32) -> State {
     let cam = &scene.camera;
     let (w, h) = (cam.width, cam.height);
     let r = max_radius * scene.bound_radius;
-    let per_pixel: Vec<(Option<MeasurementPoint>, Vec3)> = (0..w * h)
+    let per_pixel: Vec<(Option<MeasurementPoint>, Vec3A)> = (0..w * h)
         .into_par_iter()
         .map(|pixel| {
             let mut rng = Rng::for_item(settings.seed, 0, DOMAIN_CAMERA, pixel as u64);
             let raster = Vec2::new((pixel % w) as f32, (pixel / w) as f32) + rng.uniform2();
-            let mut emitted = Vec3::ZERO;
+            let mut emitted = Vec3A::ZERO;
             let end = follow_specular(scene, cam.ray(raster), 1, settings.max_length, &mut rng, Some(&mut emitted));
-            let point = end.map(|e| MeasurementPoint { pixel, hit: e.hit, weight: e.beta, r2: r * r, n: 0.0, tau: Vec3::ZERO });
+            let point = end.map(|e| MeasurementPoint { pixel, hit: e.hit, weight: e.beta, r2: r * r, n: 0.0, tau: Vec3A::ZERO });
             (point, emitted)
         })
         .collect();
@@ -205,7 +205,7 @@ impl Algorithm for ProgressivePhotonMapping {
         // search structure (with --light-paths, counted as up to 4 photons a path).
         let pixels = u64::from(scene.camera.width) * u64::from(scene.camera.height);
         let photons = self.light_paths.map_or(self.photons, |n| n * u64::from(settings.max_length.min(4)));
-        pixels * (std::mem::size_of::<(Option<MeasurementPoint>, Vec3)>() as u64) + crate::chapters::estimate::map_memory(photons)
+        pixels * (std::mem::size_of::<(Option<MeasurementPoint>, Vec3A)>() as u64) + crate::chapters::estimate::map_memory(photons)
     }
 
     fn iteration(&self, scene: &Scene, settings: &Settings, iteration: u32, frame: &mut Frame) {
@@ -237,7 +237,7 @@ impl Algorithm for ProgressivePhotonMapping {
             let Some(bsdf) = scene.bsdf(&p.hit) else { return };
             let n = p.hit.facing_normal();
             let ns = bsdf.shading_normal();
-            let (mut m, mut phi) = (0.0f32, Vec3::ZERO);
+            let (mut m, mut phi) = (0.0f32, Vec3A::ZERO);
             let gather = |ph: &Photon, _| {
                 let wi = ph.from_direction();
                 let cos = wi.dot(ns).abs();

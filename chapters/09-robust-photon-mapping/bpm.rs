@@ -53,7 +53,7 @@ use crate::render::{for_each_pixel_splatting, Algorithm, AlgorithmEntry, Setting
 use crate::rng::Rng;
 use crate::sampling::Heuristic;
 use crate::scene::{Intersection, Scene};
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3A};
 use std::f32::consts::PI;
 
 pub use crate::chapters::light_vertices::{pack_direction, pack_throughput, unpack_direction, unpack_throughput, LightVertices, MergeVertex, MAX_MERGE_LENGTH};
@@ -109,20 +109,20 @@ impl LightVertices {
     /// estimate times the camera subpath's throughput `beta`, as the film receives it.
     #[must_use]
     #[allow(clippy::too_many_arguments)]
-    pub fn merge(&self, ctx: &MisContext, hit: &Intersection, bsdf: &Bsdf, mis: &SubpathMis, j: u32, q: f32, beta: Vec3, max: u32) -> Vec3 {
+    pub fn merge(&self, ctx: &MisContext, hit: &Intersection, bsdf: &Bsdf, mis: &SubpathMis, j: u32, q: f32, beta: Vec3A, max: u32) -> Vec3A {
         if !self.searchable() {
-            return Vec3::ZERO;
+            return Vec3A::ZERO;
         }
         let h = ctx.heuristic;
         let ns = bsdf.shading_normal();
         // With exercise ch09-merge-contribution switched on (always, in the hand-out), each merge's
         // share as the student's function gives it, normalised; else the shares are summed and
         // normalised once.
-        let mut normalised = Vec3::ZERO;
-        // solution ch09-merge-contribution: let (student, norm, sum) = (true, 1.0, Vec3::ZERO);
+        let mut normalised = Vec3A::ZERO;
+        // solution ch09-merge-contribution: let (student, norm, sum) = (true, 1.0, Vec3A::ZERO);
         let student = crate::exercises::on(crate::exercises::id::CH09_MERGE_CONTRIBUTION);
         let norm = PI * self.r2 * ctx.light_paths;
-        let mut sum = Vec3::ZERO;
+        let mut sum = Vec3A::ZERO;
         // end of solution
         let mut visit = |y: &MergeVertex| {
             if y.length() + j > max {
@@ -146,11 +146,11 @@ impl LightVertices {
             if student {
                 let c = merge_contribution(y_beta, e.f_cos, cos, w, self.r2, ctx.light_paths);
                 normalised += c;
-                record::camera_join(Join::Merge, y.length() + 1, j + 1, y.position, hit.p, None, w, beta * c);
+                record::camera_join(Join::Merge, y.length() + 1, j + 1, y.position(), hit.p, None, w, beta * c);
             } else {
                 // solution ch09-merge-contribution: unreachable!("the hand-out merges with the student's function")
                 sum += y_beta * e.f_cos * (w / cos);
-                record::camera_join(Join::Merge, y.length() + 1, j + 1, y.position, hit.p, None, w, beta * y_beta * e.f_cos * (w / (cos * norm)));
+                record::camera_join(Join::Merge, y.length() + 1, j + 1, y.position(), hit.p, None, w, beta * y_beta * e.f_cos * (w / (cos * norm)));
                 // end of solution
             }
         };
@@ -188,7 +188,7 @@ pub fn merge_weight(heuristic: Heuristic, light_d_vcm: f32, light_d_vm: f32, cam
 /// (Georgiev et al. 2012, eq. 10; the radiance estimate of chapter 6). Exercise
 /// ch09-merge-contribution.
 #[must_use]
-pub fn merge_contribution(light_beta: Vec3, f_cos: Vec3, cos: f32, weight: f32, r2: f32, light_paths: f32) -> Vec3 {
+pub fn merge_contribution(light_beta: Vec3A, f_cos: Vec3A, cos: f32, weight: f32, r2: f32, light_paths: f32) -> Vec3A {
     if crate::exercises::on(crate::exercises::id::CH09_MERGE_CONTRIBUTION) {
         return crate::exercises::ch09_merge_contribution::merge_contribution(light_beta, f_cos, cos, weight, r2, light_paths);
     }
@@ -224,19 +224,19 @@ impl Bpm {
 
     /// The camera subpath of one pixel sample through `raster`, merging at every non-specular
     /// vertex with `lights`.
-    fn camera_path(&self, scene: &Scene, settings: &Settings, ctx: &MisContext, lights: &LightVertices, raster: Vec2, rng: &mut Rng) -> Vec3 {
+    fn camera_path(&self, scene: &Scene, settings: &Settings, ctx: &MisContext, lights: &LightVertices, raster: Vec2, rng: &mut Rng) -> Vec3A {
         let max = settings.max_length;
         let camera = &scene.camera;
         let dir = camera.direction(raster);
         let mut mis = ctx.camera_start(crate::chapters::lt::camera_importance(camera.plane_distance, dir.dot(camera.forward)));
         let mut ray = Ray::new(camera.position, dir);
-        let (mut beta, mut prev, mut l) = (Vec3::ONE, camera.position, Vec3::ZERO);
+        let (mut beta, mut prev, mut l) = (Vec3A::ONE, camera.position, Vec3A::ZERO);
         // All vertices so far specular: an emitter reached now is seen by no merge.
         let mut specular = true;
         for j in 1..=max {
             let Some(hit) = scene.intersect(&ray) else {
                 if let (Some(bg), true, true) = (scene.background, specular, self.hittable_lights) {
-                    let value = beta * scene.lights[bg as usize].emitted(Vec3::ZERO, ray.d);
+                    let value = beta * scene.lights[bg as usize].emitted(Vec3A::ZERO, ray.d);
                     l += value;
                     record::background_hit(scene, bg, prev, ray.d, j + 1, 1.0, value);
                 }

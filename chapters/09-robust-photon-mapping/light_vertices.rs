@@ -12,9 +12,10 @@ use crate::chapters::photons::Photon;
 use crate::chapters::subpath::PathVertex;
 use crate::film::Frame;
 use crate::hashgrid::{HashGrid, Located};
+use crate::math::unit;
 use crate::render::{map_light_paths, Settings, Splats, LIGHT_BLOCK};
 use crate::rng::Rng;
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3A};
 
 /// What a merge reads of a light vertex, packed into 32 bytes, two to a cache line: the hash grid
 /// stores these themselves, in cell order, so a query reads its candidates from consecutive memory
@@ -26,7 +27,8 @@ use glam::{Vec2, Vec3};
 #[derive(Clone, Copy, Debug, Default)]
 #[repr(C, align(32))]
 pub struct MergeVertex {
-    pub position: Vec3,
+    /// Where the vertex is, as three floats rather than a `Vec3A` (which takes 16 bytes).
+    pub position: [f32; 3],
     pub d_vcm: f32,
     pub d_vm: f32,
     /// Direction toward the previous vertex of the light subpath, octahedral.
@@ -43,19 +45,26 @@ const _: () = assert!(std::mem::size_of::<MergeVertex>() == 32);
 pub const MAX_MERGE_LENGTH: u32 = (1 << 14) - 1;
 
 impl MergeVertex {
+    /// Where the vertex is.
+    #[must_use]
+    #[inline]
+    pub fn position(&self) -> Vec3A {
+        Vec3A::from_array(self.position)
+    }
+
     fn of(v: &PathVertex) -> Self {
-        MergeVertex { position: v.hit.p, d_vcm: v.mis.d_vcm, d_vm: v.mis.d_vm, wo: pack_direction(v.hit.wo), beta_length: pack_throughput(v.beta, v.length) }
+        MergeVertex { position: v.hit.p.to_array(), d_vcm: v.mis.d_vcm, d_vm: v.mis.d_vm, wo: pack_direction(v.hit.wo), beta_length: pack_throughput(v.beta, v.length) }
     }
 
     /// Direction toward the previous vertex of the light subpath (unit length).
     #[must_use]
-    pub fn wo(&self) -> Vec3 {
+    pub fn wo(&self) -> Vec3A {
         unpack_direction(self.wo)
     }
 
     /// Throughput of the light subpath up to here.
     #[must_use]
-    pub fn beta(&self) -> Vec3 {
+    pub fn beta(&self) -> Vec3A {
         unpack_throughput(self.beta_length)
     }
 
@@ -68,8 +77,8 @@ impl MergeVertex {
 
 impl Located for MergeVertex {
     #[inline]
-    fn location(&self) -> Vec3 {
-        self.position
+    fn location(&self) -> Vec3A {
+        self.position()
     }
 }
 
@@ -78,7 +87,7 @@ impl Located for MergeVertex {
 /// |x| + |y| + |z| = 1, fold the lower half over the upper, and quantise the square. The angular
 /// error is below 10⁻⁴ rad (`packed_records_round_trip`).
 #[must_use]
-pub fn pack_direction(v: Vec3) -> [u16; 2] {
+pub fn pack_direction(v: Vec3A) -> [u16; 2] {
     let sign = |a: f32| if a >= 0.0 { 1.0 } else { -1.0 };
     let p = Vec2::new(v.x, v.y) / (v.x.abs() + v.y.abs() + v.z.abs());
     let p = if v.z < 0.0 { Vec2::new((1.0 - p.y.abs()) * sign(p.x), (1.0 - p.x.abs()) * sign(p.y)) } else { p };
@@ -88,12 +97,12 @@ pub fn pack_direction(v: Vec3) -> [u16; 2] {
 
 /// The inverse of [`pack_direction`].
 #[must_use]
-pub fn unpack_direction(e: [u16; 2]) -> Vec3 {
+pub fn unpack_direction(e: [u16; 2]) -> Vec3A {
     let sign = |a: f32| if a >= 0.0 { 1.0 } else { -1.0 };
     let (x, y) = (f32::from(e[0]) / 65535.0 * 2.0 - 1.0, f32::from(e[1]) / 65535.0 * 2.0 - 1.0);
     let z = 1.0 - x.abs() - y.abs();
-    let v = if z < 0.0 { Vec3::new((1.0 - y.abs()) * sign(x), (1.0 - x.abs()) * sign(y), z) } else { Vec3::new(x, y, z) };
-    v.normalize()
+    let v = if z < 0.0 { Vec3A::new((1.0 - y.abs()) * sign(x), (1.0 - x.abs()) * sign(y), z) } else { Vec3A::new(x, y, z) };
+    unit(v)
 }
 
 /// A throughput (three non-negative channels) and a length in 64 bits: three 14-bit mantissas
@@ -103,7 +112,7 @@ pub fn unpack_direction(e: [u16; 2]) -> Vec3 {
 /// throughput that is not finite and non-negative (a defect upstream) comes back as NaN, so that
 /// what it adds is rejected and counted by the film as it was before packing.
 #[must_use]
-pub fn pack_throughput(beta: Vec3, length: u32) -> u64 {
+pub fn pack_throughput(beta: Vec3A, length: u32) -> u64 {
     const BITS: u32 = 14;
     let length = u64::from(length.min(MAX_MERGE_LENGTH)) << 50;
     let m = beta.max_element();
@@ -123,17 +132,17 @@ pub fn pack_throughput(beta: Vec3, length: u32) -> u64 {
 
 /// The throughput of [`pack_throughput`]'s 64 bits.
 #[must_use]
-pub fn unpack_throughput(bits: u64) -> Vec3 {
+pub fn unpack_throughput(bits: u64) -> Vec3A {
     const BITS: u32 = 14;
     let e = ((bits >> (3 * BITS)) & 0xff) as u32;
     match e {
-        0 => Vec3::ZERO,
-        255 => Vec3::NAN,
+        0 => Vec3A::ZERO,
+        255 => Vec3A::NAN,
         _ => {
             // 2^(e − 127 − 14), e ≥ 27 for the smallest throughput kept.
             let scale = f32::from_bits((e - BITS) << 23);
             let m = |k: u32| ((bits >> (k * BITS)) & ((1 << BITS) - 1)) as f32;
-            Vec3::new(m(0), m(1), m(2)) * scale
+            Vec3A::new(m(0), m(1), m(2)) * scale
         }
     }
 }
@@ -222,7 +231,7 @@ impl LightVertices {
                 let photons: Vec<Photon> = records
                     .iter()
                     .enumerate()
-                    .map(|(i, v)| Photon { position: v.position.to_array(), dir: [0; 2], flux: (i as u32).to_le_bytes(), axis: Photon::NO_AXIS, segments: 0 })
+                    .map(|(i, v)| Photon { position: v.position, dir: [0; 2], flux: (i as u32).to_le_bytes(), axis: Photon::NO_AXIS, segments: 0 })
                     .collect();
                 Search::Tree(KdTree::build(photons), records)
             } else {
@@ -261,7 +270,7 @@ impl LightVertices {
 
     /// Calls `f(y)` for every stored light vertex y within r of `x` (r² = [`LightVertices::r2`]).
     #[inline]
-    pub fn within(&self, x: Vec3, mut f: impl FnMut(&MergeVertex)) {
+    pub fn within(&self, x: Vec3A, mut f: impl FnMut(&MergeVertex)) {
         match &self.search {
             Some(Search::Tree(t, records)) => t.within(x, self.r2, |p, _| f(&records[u32::from_le_bytes(p.flux) as usize])),
             Some(Search::Grid(g)) => g.within(x, |y, _| f(y)),

@@ -54,7 +54,7 @@ use crate::render::{for_each_pixel_splatting, Algorithm, AlgorithmEntry, Setting
 use crate::rng::Rng;
 use crate::sampling::Heuristic;
 use crate::scene::Scene;
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3A};
 
 pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "vcm",
@@ -97,13 +97,13 @@ impl Vcm {
     /// The camera subpath of one pixel sample through `raster`: at each vertex z_j, connect it to
     /// this pixel's light subpath `own` (s = 0, 1, ≥ 2), then merge it with `lights`.
     #[allow(clippy::too_many_arguments)]
-    fn camera_path(&self, scene: &Scene, settings: &Settings, ctx: &MisContext, lights: &LightVertices, own: &[PathVertex], raster: Vec2, rng: &mut Rng) -> Vec3 {
+    fn camera_path(&self, scene: &Scene, settings: &Settings, ctx: &MisContext, lights: &LightVertices, own: &[PathVertex], raster: Vec2, rng: &mut Rng) -> Vec3A {
         let max = settings.max_length;
         let camera = &scene.camera;
         let dir = camera.direction(raster);
         let mut mis = ctx.camera_start(crate::chapters::lt::camera_importance(camera.plane_distance, dir.dot(camera.forward)));
         let mut ray = Ray::new(camera.position, dir);
-        let (mut beta, mut prev, mut l) = (Vec3::ONE, camera.position, Vec3::ZERO);
+        let (mut beta, mut prev, mut l) = (Vec3A::ONE, camera.position, Vec3A::ZERO);
         // All vertices so far specular: without connections, an emitter reached now is seen by no
         // merge, and counts with weight 1.
         let mut specular = true;
@@ -149,7 +149,7 @@ impl Vcm {
                     let u = rng.uniform2();
                     let (value, w, end) = self.bdpt.light_sample(scene, ctx, &mis, &hit, &bsdf, q, li, pick, u, true);
                     l += beta * value;
-                    if let Some(end) = end.filter(|_| value != Vec3::ZERO) {
+                    if let Some(end) = end.filter(|_| value != Vec3A::ZERO) {
                         record::camera_join(Join::LightSample, 1, t, end.point, hit.p, Some(end), w, beta * value);
                     }
                 }
@@ -157,7 +157,7 @@ impl Vcm {
                 for y in own.iter().take_while(|y| y.length + j < max) {
                     let (value, w) = self.bdpt.connect(scene, ctx, y, &mis, &hit, &bsdf, q, true);
                     l += beta * value;
-                    if value != Vec3::ZERO {
+                    if value != Vec3A::ZERO {
                         record::camera_join(Join::Connection, y.length + 1, t, y.hit.p, hit.p, None, w, beta * value);
                     }
                 }
