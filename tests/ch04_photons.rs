@@ -41,6 +41,21 @@ fn photon_record_is_20_bytes_and_its_errors_are_bounded() {
     assert!(worst_rel > 0.5 / 256.0, "worst {worst_rel}");
     assert_eq!(decode_rgbe(encode_rgbe(Vec3A::ZERO)), Vec3A::ZERO);
     assert_eq!(decode_rgbe(encode_rgbe(Vec3A::new(-1.0, f32::NAN, 0.0))), Vec3A::ZERO);
+    // Every exponent byte whose power of two 2^(byte − 136) is a normal float (all that
+    // `encode_rgbe` writes) decodes to exactly (mantissa + ½) · 2^(byte − 136), computed in f64
+    // here; the nine below it to something below 256 · 2⁻¹²⁷, and not negative.
+    for e in 1..=255u8 {
+        let scale = 2f64.powi(i32::from(e) - 136);
+        for m in [0u8, 1, 127, 128, 255] {
+            let got = decode_rgbe([m, m, m, e]);
+            if e <= 9 {
+                assert!((0.0..1.6e-36).contains(&got.x), "mantissa {m}, exponent byte {e}: {}", got.x);
+                continue;
+            }
+            let want = ((f64::from(m) + 0.5) * scale) as f32;
+            assert_eq!(got.x.to_bits(), want.to_bits(), "mantissa {m}, exponent byte {e}: {} against {want}", got.x);
+        }
+    }
 }
 
 /// With lights chosen by power and emission sampled by the lights' own distributions, every photon

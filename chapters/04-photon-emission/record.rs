@@ -144,7 +144,10 @@ pub fn decode_rgbe(b: [u8; 4]) -> Vec3A {
     if b[3] == 0 {
         return Vec3A::ZERO;
     }
-    let f = 2f32.powi(b[3] as i32 - (128 + 8));
+    // 2^(e − 8), e = b[3] − 128, made from its exponent bits where it is a normal float (always,
+    // for what `encode_rgbe` writes: v ≥ 10⁻³⁰ gives b[3] ≥ 29), the same value as `powi` without
+    // its library call, which took 4.5 % of `ppm`'s time (`perf`, one thread).
+    let f = if b[3] > 9 { f32::from_bits((u32::from(b[3]) - 9) << 23) } else { 2f32.powi(i32::from(b[3]) - (128 + 8)) };
     Vec3A::new(b[0] as f32 + 0.5, b[1] as f32 + 0.5, b[2] as f32 + 0.5) * f
 }
 

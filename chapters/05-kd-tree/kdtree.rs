@@ -36,7 +36,17 @@
 //! The book's page: `book/src/ch05-kd-tree.md`. Tests: `tests/ch05_kdtree.rs`.
 
 use crate::chapters::photons::Photon;
-use glam::Vec3A;
+use glam::{Vec3, Vec3A};
+
+/// A photon's position as glam's scalar `Vec3`. The searches and the build work in `Vec3`, not the
+/// engine's SIMD `Vec3A`: a photon stores its position as three packed floats (the 20-byte record),
+/// which a `Vec3A` would gather into one 16-byte register at every node visited, while a split
+/// needs just one coordinate. With `Vec3A` here the k-NN search ran 1.3–1.4× slower
+/// (`cargo bench --bench kdtree`, 2026-12-24); the distances are the same bits either way.
+#[inline]
+fn at(p: &Photon) -> Vec3 {
+    Vec3::from_array(p.position)
+}
 
 /// A left-balanced kd-tree over photons, in heap order: node i (1-based) is `nodes[i − 1]`.
 #[derive(Clone, Debug, Default)]
@@ -111,7 +121,7 @@ impl KdTree {
         }
         let mut heap = MaxHeap { items: out, k };
         let mut r2 = max_r2;
-        self.locate(1, x, &mut r2, &mut |p, d2, r2| {
+        self.locate(1, x.into(), &mut r2, &mut |p, d2, r2| {
             heap.push(d2, p);
             if heap.full() {
                 *r2 = heap.top();
@@ -127,7 +137,7 @@ impl KdTree {
         let mut best = None;
         let mut r2 = max_r2;
         if !self.is_empty() {
-            self.locate(1, x, &mut r2, &mut |p, d2, r2| {
+            self.locate(1, x.into(), &mut r2, &mut |p, d2, r2| {
                 if accept(p) {
                     *r2 = d2;
                     best = Some(p);
@@ -139,12 +149,12 @@ impl KdTree {
 
     /// The search of both (Jensen 2001, §6.3.2, `locate_photons`) from node `i`: every photon nearer
     /// to x than √`r2` is handed to `visit(photon, d², r2)`, which may shrink the radius.
-    fn locate<'a, F: FnMut(&'a Photon, f32, &mut f32)>(&'a self, i: usize, x: Vec3A, r2: &mut f32, visit: &mut F) {
+    fn locate<'a, F: FnMut(&'a Photon, f32, &mut f32)>(&'a self, i: usize, x: Vec3, r2: &mut f32, visit: &mut F) {
         let n = self.nodes.len();
         let p = &self.nodes[i - 1];
         // The node itself first (Jensen tries it last): it lies on its splitting plane, so when it
         // is a candidate it may shrink the radius before the far side is decided on.
-        let d2 = (p.position() - x).length_squared();
+        let d2 = (at(p) - x).length_squared();
         if d2 < *r2 {
             visit(p, d2, r2);
         }
@@ -167,11 +177,11 @@ impl KdTree {
     /// Calls `f(photon, squared distance)` for every photon within distance √`r2` of `x`.
     pub fn within<F: FnMut(&Photon, f32)>(&self, x: Vec3A, r2: f32, mut f: F) {
         if !self.is_empty() {
-            self.range(1, x, r2, &mut f);
+            self.range(1, x.into(), r2, &mut f);
         }
     }
 
-    fn range<F: FnMut(&Photon, f32)>(&self, i: usize, x: Vec3A, r2: f32, f: &mut F) {
+    fn range<F: FnMut(&Photon, f32)>(&self, i: usize, x: Vec3, r2: f32, f: &mut F) {
         let n = self.nodes.len();
         let p = &self.nodes[i - 1];
         let axis = p.axis as usize;
@@ -186,7 +196,7 @@ impl KdTree {
                 self.range(left + 1, x, r2, f);
             }
         }
-        let d2 = (p.position() - x).length_squared();
+        let d2 = (at(p) - x).length_squared();
         if d2 < r2 {
             f(p, d2);
         }
@@ -271,9 +281,7 @@ fn partition(seg: &mut [Photon]) {
         seg[0].axis = Photon::NO_AXIS;
         return;
     }
-    let (lo, hi) = seg.iter().fold((Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY)), |(lo, hi), p| {
-        (lo.min(p.position()), hi.max(p.position()))
-    });
+    let (lo, hi) = seg.iter().fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(lo, hi), p| (lo.min(at(p)), hi.max(at(p))));
     let e = hi - lo;
     let axis = if e.x >= e.y && e.x >= e.z { 0 } else if e.y >= e.z { 1 } else { 2 };
     let m = left_subtree_size(n);
