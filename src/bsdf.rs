@@ -10,7 +10,7 @@
 //! (η_o/η_i)² but not importance or flux, and shading normals make the adjoint BSDF differ by
 //! |wo·n_s||wi·n_g| / (|wo·n_g||wi·n_s|).
 
-use crate::math::{fresnel_dielectric, reflect, refract, unit, Frame};
+use crate::math::{fresnel_and_cos_t, reflect, refracted, unit, Frame};
 use crate::sampling::{cos_hemisphere_pdf, sample_cos_hemisphere, sample_phong_lobe};
 use glam::{Vec2, Vec3A};
 use std::f32::consts::FRAC_1_PI;
@@ -121,7 +121,9 @@ pub struct BsdfSample {
 #[derive(Clone, Copy, Debug)]
 pub struct Bsdf<'a> {
     model: &'a Model,
-    /// Shading frame, its normal flipped to the side of `wo`.
+    /// Shading frame, its normal flipped to the side of `wo`. For delta materials (mirror, glass)
+    /// only `n` is set, and `wo_local` holds only z = wo·n: they scatter in world space, so their
+    /// vertices need no tangents.
     frame: Frame,
     /// Geometric normal, flipped to the side of `wo`.
     ng: Vec3A,
@@ -145,8 +147,12 @@ impl<'a> Bsdf<'a> {
             return None;
         }
         let (ng_f, ns_f) = if front { (ng, ns) } else { (-ng, -ns) };
-        let frame = Frame::new(ns_f);
-        let wo_local = frame.to_local(wo);
+        let (frame, wo_local) = if matches!(material.model, Model::Mirror { .. } | Model::Dielectric { .. }) {
+            (Frame { s: Vec3A::ZERO, t: Vec3A::ZERO, n: ns_f }, Vec3A::new(0.0, 0.0, wo.dot(ns_f)))
+        } else {
+            let frame = Frame::new(ns_f);
+            (frame, frame.to_local(wo))
+        };
         Some(Bsdf { model: &material.model, frame, ng: ng_f, wo, wo_local, entering: front })
     }
 
@@ -207,7 +213,7 @@ impl<'a> Bsdf<'a> {
     pub fn eval(&self, wi: Vec3A, mode: Mode) -> BsdfEval {
         const ZERO: BsdfEval = BsdfEval { f_cos: Vec3A::ZERO, pdf_w: 0.0, pdf_rev_w: 0.0 };
         // Reflection only: both directions in front, geometrically and in the shading frame.
-        if wi.dot(self.ng) <= 0.0 {
+        if self.is_delta() || wi.dot(self.ng) <= 0.0 {
             return ZERO;
         }
         let wi_l = self.frame.to_local(wi);
@@ -279,7 +285,7 @@ impl<'a> Bsdf<'a> {
                 })
             }
             Model::Mirror { reflectance } => {
-                let wi = self.frame.to_world(reflect(self.wo_local, Vec3A::Z));
+                let wi = reflect(self.wo, self.frame.n);
                 if wi.dot(self.ng) <= 0.0 {
                     return None;
                 }
@@ -293,11 +299,13 @@ impl<'a> Bsdf<'a> {
             }
             Model::Dielectric { ior, ior_outside } => {
                 // eta = η on the far side / η on the side of wo.
-                let eta = if self.entering { ior / ior_outside } else { ior_outside / ior };
+                let (far, near) = if self.entering { (ior, ior_outside) } else { (ior_outside, ior) };
+                let (eta, inv_eta) = (far / near, near / far);
                 let cos_o = self.wo_local.z;
-                let f = fresnel_dielectric(cos_o.abs(), eta);
+                let fresnel = fresnel_and_cos_t(cos_o.abs(), eta, inv_eta);
+                let f = fresnel.map_or(1.0, |(f, _)| f);
                 if u_comp < f {
-                    let wi = self.frame.to_world(reflect(self.wo_local, Vec3A::Z));
+                    let wi = reflect(self.wo, self.frame.n);
                     if wi.dot(self.ng) <= 0.0 {
                         return None;
                     }
@@ -309,13 +317,13 @@ impl<'a> Bsdf<'a> {
                         delta: true,
                     })
                 } else {
-                    let wi_l = refract(self.wo_local, Vec3A::Z, eta)?;
-                    let wi = self.frame.to_world(wi_l);
+                    let (_, cos_t) = fresnel?;
+                    let wi = refracted(self.wo, self.frame.n, cos_o, cos_t, inv_eta);
                     if wi.dot(self.ng) >= 0.0 {
                         return None;
                     }
                     // Radiance is compressed by (η_o/η_i)² on entering a denser medium (Veach eq. 5.5).
-                    let scale = if mode == Mode::Radiance { 1.0 / (eta * eta) } else { 1.0 };
+                    let scale = if mode == Mode::Radiance { inv_eta * inv_eta } else { 1.0 };
                     // The reverse event refracts from the other side, with the Fresnel term of the
                     // same pair of directions (reciprocal), so its probability is also 1 − F.
                     Some(BsdfSample {

@@ -107,29 +107,44 @@ pub fn reflect(w: Vec3A, n: Vec3A) -> Vec3A {
 /// with `eta` = η_other / η_this. `None` on total internal reflection.
 #[must_use]
 pub fn refract(w: Vec3A, n: Vec3A, eta: f32) -> Option<Vec3A> {
+    let inv_eta = 1.0 / eta;
     let cos_i = w.dot(n);
-    let sin2_i = (1.0 - cos_i * cos_i).max(0.0);
-    let sin2_t = sin2_i / (eta * eta);
-    if sin2_t >= 1.0 {
-        return None;
-    }
-    let cos_t = (1.0 - sin2_t).sqrt();
-    Some(unit(-w / eta + (cos_i / eta - cos_t) * n))
+    let (_, cos_t) = fresnel_and_cos_t(cos_i.abs(), eta, inv_eta)?;
+    Some(refracted(w, n, cos_i, cos_t, inv_eta))
+}
+
+/// The refracted direction of [`refract`] once cos θ_t is known (`cos_i` = w·n, `inv_eta` = 1/η):
+/// −w/η + (cos θ_i/η − cos θ_t) n, normalised (Snell's law in vector form; Pharr et al., PBRT 4th
+/// ed., §9.3.2).
+#[must_use]
+#[inline]
+pub fn refracted(w: Vec3A, n: Vec3A, cos_i: f32, cos_t: f32, inv_eta: f32) -> Vec3A {
+    unit((cos_i * inv_eta - cos_t) * n - w * inv_eta)
 }
 
 /// Unpolarised Fresnel reflectance of a smooth dielectric interface, `cos_i` ≥ 0 on the incident side,
 /// `eta` = η_transmitted / η_incident. Returns 1 on total internal reflection.
 #[must_use]
 pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
+    fresnel_and_cos_t(cos_i, eta, 1.0 / eta).map_or(1.0, |(f, _)| f)
+}
+
+/// The Fresnel reflectance of [`fresnel_dielectric`] and cos θ_t of the transmitted direction,
+/// given η and 1/η, or `None` on total internal reflection (sin² θ_t = sin² θ_i/η² ≥ 1). One
+/// division: ½(r∥² + r⊥²) with r∥ = a/b and r⊥ = c/d is ½(a²d² + c²b²)/(b²d²).
+#[must_use]
+#[inline]
+pub fn fresnel_and_cos_t(cos_i: f32, eta: f32, inv_eta: f32) -> Option<(f32, f32)> {
     let cos_i = cos_i.clamp(0.0, 1.0);
-    let sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
+    let sin2_t = (1.0 - cos_i * cos_i) * (inv_eta * inv_eta);
     if sin2_t >= 1.0 {
-        return 1.0;
+        return None;
     }
     let cos_t = (1.0 - sin2_t).sqrt();
-    let r_parl = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
-    let r_perp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
-    0.5 * (r_parl * r_parl + r_perp * r_perp)
+    let (a, b) = (eta * cos_i - cos_t, eta * cos_i + cos_t);
+    let (c, d) = (cos_i - eta * cos_t, cos_i + eta * cos_t);
+    let (bd, ad, cb) = (b * d, a * d, c * b);
+    Some((0.5 * (ad * ad + cb * cb) / (bd * bd), cos_t))
 }
 
 /// The mean of the three channels: used where a scalar "amount" of a colour is needed
