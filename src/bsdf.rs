@@ -121,9 +121,10 @@ pub struct BsdfSample {
 #[derive(Clone, Copy, Debug)]
 pub struct Bsdf<'a> {
     model: &'a Model,
-    /// Shading frame, its normal flipped to the side of `wo`. For delta materials (mirror, glass)
-    /// only `n` is set, and `wo_local` holds only z = wo·n: they scatter in world space, so their
-    /// vertices need no tangents.
+    /// Shading frame, its normal flipped to the side of `wo`. Only the Phong lobe needs its
+    /// tangents at every use; for the other materials only `n` is set, and `wo_local` holds only
+    /// z = wo·n. Mirror and glass scatter in world space; a diffuse surface makes its tangents
+    /// when it samples a direction, which a vertex that is only connected to never does.
     frame: Frame,
     /// Geometric normal, flipped to the side of `wo`.
     ng: Vec3A,
@@ -147,11 +148,11 @@ impl<'a> Bsdf<'a> {
             return None;
         }
         let (ng_f, ns_f) = if front { (ng, ns) } else { (-ng, -ns) };
-        let (frame, wo_local) = if matches!(material.model, Model::Mirror { .. } | Model::Dielectric { .. }) {
-            (Frame { s: Vec3A::ZERO, t: Vec3A::ZERO, n: ns_f }, Vec3A::new(0.0, 0.0, wo.dot(ns_f)))
-        } else {
+        let (frame, wo_local) = if matches!(material.model, Model::Phong { .. }) {
             let frame = Frame::new(ns_f);
             (frame, frame.to_local(wo))
+        } else {
+            (Frame { s: Vec3A::ZERO, t: Vec3A::ZERO, n: ns_f }, Vec3A::new(0.0, 0.0, wo.dot(ns_f)))
         };
         Some(Bsdf { model: &material.model, frame, ng: ng_f, wo, wo_local, entering: front })
     }
@@ -216,18 +217,24 @@ impl<'a> Bsdf<'a> {
         if self.is_delta() || wi.dot(self.ng) <= 0.0 {
             return ZERO;
         }
-        let wi_l = self.frame.to_local(wi);
-        if wi_l.z <= 0.0 {
-            return ZERO;
-        }
-        let corr = self.adjoint_correction(wi, mode);
         match *self.model {
-            Model::Diffuse { albedo } => BsdfEval {
-                f_cos: albedo * (FRAC_1_PI * wi_l.z * corr),
-                pdf_w: cos_hemisphere_pdf(wi_l.z),
-                pdf_rev_w: cos_hemisphere_pdf(self.wo_local.z),
-            },
+            Model::Diffuse { albedo } => {
+                let cos_i = wi.dot(self.frame.n);
+                if cos_i <= 0.0 {
+                    return ZERO;
+                }
+                BsdfEval {
+                    f_cos: albedo * (FRAC_1_PI * cos_i * self.adjoint_correction(wi, mode)),
+                    pdf_w: cos_hemisphere_pdf(cos_i),
+                    pdf_rev_w: cos_hemisphere_pdf(self.wo_local.z),
+                }
+            }
             Model::Phong { diffuse, specular, exponent } => {
+                let wi_l = self.frame.to_local(wi);
+                if wi_l.z <= 0.0 {
+                    return ZERO;
+                }
+                let corr = self.adjoint_correction(wi, mode);
                 // cos^n α once, for both the lobe's value (n + 2)/(2π) and its density (n + 1)/(2π).
                 let cos_a = reflect(self.wo_local, Vec3A::Z).dot(wi_l);
                 let cn = if cos_a > 0.0 { pow_exponent(cos_a, exponent) } else { 0.0 };
@@ -250,7 +257,7 @@ impl<'a> Bsdf<'a> {
         match *self.model {
             Model::Diffuse { albedo } => {
                 let wi_l = sample_cos_hemisphere(u);
-                let wi = self.frame.to_world(wi_l);
+                let wi = Frame::new(self.frame.n).to_world(wi_l);
                 if wi.dot(self.ng) <= 0.0 || wi_l.z <= 0.0 {
                     return None;
                 }
