@@ -132,6 +132,8 @@ pub struct Bsdf<'a> {
     wo_local: Vec3A,
     /// For dielectrics: whether `wo` is in front of the (unflipped) geometric normal.
     entering: bool,
+    /// Whether the shading normal is the geometric one (bit for bit): then the adjoint correction is 1.
+    flat: bool,
 }
 
 impl<'a> Bsdf<'a> {
@@ -154,7 +156,7 @@ impl<'a> Bsdf<'a> {
         } else {
             (Frame { s: Vec3A::ZERO, t: Vec3A::ZERO, n: ns_f }, Vec3A::new(0.0, 0.0, wo.dot(ns_f)))
         };
-        Some(Bsdf { model: &material.model, frame, ng: ng_f, wo, wo_local, entering: front })
+        Some(Bsdf { model: &material.model, frame, ng: ng_f, wo, wo_local, entering: front, flat: ns == ng })
     }
 
     /// f_r of a Lambertian surface, ρ/π: what [`Bsdf::eval`] gives divided by its cosine, for any
@@ -196,6 +198,10 @@ impl<'a> Bsdf<'a> {
     fn adjoint_correction(&self, wi: Vec3A, mode: Mode) -> f32 {
         if mode == Mode::Radiance {
             return 1.0;
+        }
+        if self.flat {
+            // num and den below are then the same product: the ratio is 1 wherever it is defined.
+            return if self.wo.dot(self.ng).abs() * wi.dot(self.ng).abs() > 0.0 { 1.0 } else { 0.0 };
         }
         let num = self.wo.dot(self.frame.n).abs() * wi.dot(self.ng).abs();
         let den = self.wo.dot(self.ng).abs() * wi.dot(self.frame.n).abs();
