@@ -185,6 +185,31 @@ mod tests {
         }
     }
 
+    /// The one-division Fresnel term against the two ratios of the textbook (Pharr et al., PBRT 4th
+    /// ed., eq. 9.6) in f64, and at normal incidence against ((η − 1)/(η + 1))² (0.04 for η = 1.5).
+    /// Near total internal reflection cos² θ_t = 1 − sin² θ_t cancels, and f32's rounding of the
+    /// input alone moves F by up to about 10⁻⁷/cos² θ_t: there the bound is that.
+    #[test]
+    fn fresnel_matches_the_two_ratios() {
+        assert!((fresnel_dielectric(1.0, 1.5) - 0.04).abs() < 1e-6);
+        for &eta in &[1.0001f32, 1.33, 1.6, 2.4, 10.0, 1.0 / 1.33, 1.0 / 1.6] {
+            for k in 0..=100 {
+                let cos_i = k as f32 / 100.0;
+                let (c, e) = (f64::from(cos_i), f64::from(eta));
+                let sin2_t = (1.0 - c * c) / (e * e);
+                let (want, bound) = if sin2_t >= 1.0 {
+                    (1.0, 1e-6)
+                } else {
+                    let t = (1.0 - sin2_t).sqrt();
+                    let (par, perp) = ((e * c - t) / (e * c + t), (c - e * t) / (c + e * t));
+                    (0.5 * (par * par + perp * perp), 1e-6 + 1e-7 / (t * t))
+                };
+                let got = f64::from(fresnel_dielectric(cos_i, eta));
+                assert!((got - want).abs() < bound, "eta {eta} cos {cos_i}: {got} against {want}");
+            }
+        }
+    }
+
     #[test]
     fn refraction_obeys_snell_and_fresnel_is_bounded() {
         let n = Vec3A::Z;
