@@ -468,15 +468,19 @@ pub fn intersect_sphere(ray: &Ray, centre: Vec3A, radius: f32, t_max: f32, on_sp
     }
 }
 
-/// A sphere hit point reprojected onto the surface, with its error bound (pbrt-v3 §3.9.4).
+/// A sphere hit point reprojected onto the surface, with its error bound (pbrt-v3 §3.9.4), and
+/// the outward unit normal there: the direction from the centre, which the reprojection computes
+/// anyway. pbrt scales by r/|x| and bounds the result by γ₅|p|; here x·(1/|x|)·r rounds once more,
+/// so the bound is γ₆.
 #[must_use]
-pub fn sphere_point(ray: &Ray, t: f32, centre: Vec3A, radius: f32) -> (Vec3A, Vec3A) {
+pub fn sphere_point(ray: &Ray, t: f32, centre: Vec3A, radius: f32) -> (Vec3A, Vec3A, Vec3A) {
     let local = (ray.o - centre) + t * ray.d;
     let len = local.length();
-    let local = if len > 0.0 { local * (radius / len) } else { Vec3A::new(0.0, 0.0, radius) };
+    let n = if len > 0.0 { local * (1.0 / len) } else { Vec3A::Z };
+    let local = n * radius;
     let p = centre + local;
-    let err = gamma(5) * local.abs() + gamma(2) * (centre.abs() + local.abs());
-    (p, err)
+    let err = gamma(6) * local.abs() + gamma(2) * (centre.abs() + local.abs());
+    (p, err, n)
 }
 
 /// 1 + 2γ₃, the widening factor of the slab test's far distances.

@@ -765,8 +765,7 @@ impl Scene {
                 (p, err, ng, ns)
             }
             Shape::Sphere { centre, radius, inward } => {
-                let (p, err) = sphere_point(ray, t, centre, radius);
-                let n = unit((p - centre) / radius);
+                let (p, err, n) = sphere_point(ray, t, centre, radius);
                 let n = if inward { -n } else { n };
                 (p, err, n, n)
             }
