@@ -220,7 +220,7 @@ impl<'a> Bsdf<'a> {
     pub fn eval(&self, wi: Vec3A, mode: Mode) -> BsdfEval {
         const ZERO: BsdfEval = BsdfEval { f_cos: Vec3A::ZERO, pdf_w: 0.0, pdf_rev_w: 0.0 };
         // Reflection only: both directions in front, geometrically and in the shading frame.
-        if self.is_delta() || wi.dot(self.ng) <= 0.0 {
+        if wi.dot(self.ng) <= 0.0 {
             return ZERO;
         }
         match *self.model {
