@@ -91,10 +91,11 @@ impl Camera {
             return None;
         }
         let distance = v.length();
-        let cos = z / distance;
+        let inv = 1.0 / distance;
+        let cos = z * inv;
         let px = (x as u32).min(self.width - 1);
         let py = (y as u32).min(self.height - 1);
-        let dir = v / distance;
+        let dir = v * inv;
         Some(Projection {
             raster: Vec2::new(x, y),
             pixel: py * self.width + px,

@@ -97,7 +97,10 @@ impl RayShear {
             std::mem::swap(&mut kx, &mut ky);
         }
         let d = d.to_array();
-        let s = Vec3A::new(d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]);
+        // One division: the shear's three coefficients share 1/d_z. Any shear keeps the test
+        // watertight as long as every triangle the ray meets is transformed by the same one.
+        let inv = 1.0 / d[kz];
+        let s = Vec3A::new(d[kx] * inv, d[ky] * inv, inv);
         RayShear { kx, ky, kz, s }
     }
 }

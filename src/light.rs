@@ -161,7 +161,7 @@ impl Light {
                     return None;
                 }
                 let distance = d2.sqrt();
-                let wi = v / distance;
+                let wi = v * (1.0 / distance);
                 let cos_light = n.dot(-wi);
                 if cos_light <= 0.0 {
                     return None;
@@ -187,10 +187,12 @@ impl Light {
                     return None;
                 }
                 let distance = d2.sqrt();
+                // One division for the direction and the falloff both.
+                let inv = 1.0 / distance;
                 Some(LightSample {
-                    wi: v / distance,
+                    wi: v * inv,
                     target: Target::Point(position),
-                    value: intensity / d2,
+                    value: intensity * (inv * inv),
                     pdf_w: 1.0,
                     delta: true,
                     pdf_a: 1.0,

@@ -818,7 +818,7 @@ impl Scene {
         if !(len > 0.0) {
             return true;
         }
-        let ray = Ray { o: a, d: v / len, t_max: len, skip };
+        let ray = Ray { o: a, d: v * (1.0 / len), t_max: len, skip };
         !self.occluded(&ray)
     }
 
