@@ -119,13 +119,14 @@ impl PathTracer {
                     }
                 }
             }
-            let Some(bs) = bsdf.sample(rng.uniform(), rng.uniform2(), Mode::Radiance) else {
-                break;
-            };
-            // Russian roulette (Arvo & Kirk 1990): survive with probability q, divide by it.
+            // Russian roulette (Arvo & Kirk 1990): survive with probability q, divide by it. Played
+            // before the BSDF is sampled, so an absorbed path does not pay for a direction it drops.
             if q < 1.0 && rng.uniform() >= q {
                 break;
             }
+            let Some(bs) = bsdf.sample(rng.uniform(), rng.uniform2(), Mode::Radiance) else {
+                break;
+            };
             beta *= bs.weight / q;
             prev_pdf_w = q * bs.pdf_w;
             prev_delta = bs.delta;

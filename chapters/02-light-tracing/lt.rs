@@ -115,11 +115,12 @@ impl LightTracer {
                     }
                 }
             }
-            let Some(bs) = bsdf.sample(rng.uniform(), rng.uniform2(), Mode::Importance) else { break };
-            // Russian roulette with the material's survival probability, as in chapter 1.
+            // Russian roulette with the material's survival probability, before the BSDF is
+            // sampled, as in chapter 1.
             if q < 1.0 && rng.uniform() >= q {
                 break;
             }
+            let Some(bs) = bsdf.sample(rng.uniform(), rng.uniform2(), Mode::Importance) else { break };
             beta *= bs.weight / q;
             ray = hit.spawn(bs.wi);
         }

@@ -322,17 +322,17 @@ pub fn trace_light_subpath<'a>(
     Some(origin)
 }
 
-/// One bounce of a subpath at `hit`: samples the BSDF in `mode`, plays Russian roulette with the
-/// survival probability `q` (as in chapters 1–2; it is part of both densities), and updates the MIS
-/// sums and the throughput. Returns the next ray, or `None` where the subpath ends.
+/// One bounce of a subpath at `hit`: plays Russian roulette with the survival probability `q` (as
+/// in chapters 1–2, before sampling; it is part of both densities), samples the BSDF in `mode`, and
+/// updates the MIS sums and the throughput. Returns the next ray, or `None` where the subpath ends.
 /// Inlined, so the ray is not copied out of a return slot (see [`Scene::intersect`]).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn extend(ctx: &MisContext, bsdf: &Bsdf, hit: &Intersection, q: f32, mode: Mode, rng: &mut Rng, mis: &mut SubpathMis, beta: &mut Vec3A) -> Option<Ray> {
-    let bs = bsdf.sample(rng.uniform(), rng.uniform2(), mode)?;
     if q < 1.0 && rng.uniform() >= q {
         return None;
     }
+    let bs = bsdf.sample(rng.uniform(), rng.uniform2(), mode)?;
     ctx.scatter(mis, q * bs.pdf_w, q * bs.pdf_rev_w, bs.wi.dot(hit.ng).abs(), bs.delta);
     *beta *= bs.weight / q;
     Some(hit.spawn(bs.wi))
