@@ -41,7 +41,7 @@ fn main() {
     let scene = cesta::load::load_str(&without_spheres(), &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/box.toml")).unwrap();
     let skipping = cesta::chapters::find("vcm").unwrap().with_defaults(&scene, &Settings::default());
     println!("vcm skips: {:?}", skipping.skipped());
-    let merge_radius = cesta::options::Options::new().get(&cesta::chapters::bpm::MERGE_RADIUS).unwrap();
+    let merge_radius = cesta::chapters::bpm::MergeRadius::default();
     let merging = Vcm { bdpt: Bdpt::new(&scene), connections: true, merge: true, merge_radius, kd_tree: false, skipped_merging: false };
     let (t_skip, m_skip) = time(&scene, skipping.as_ref(), 8);
     let (t_full, m_full) = time(&scene, &merging, 8);

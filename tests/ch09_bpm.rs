@@ -96,3 +96,28 @@ fn packed_records_round_trip() {
     let big = Vec3A::new(1.5, 1.0, 0.25) * 2f32.powi(125);
     assert!(((unpack_throughput(pack_throughput(big, 0)) - big).abs().max_element() / big.x) <= (-13.0f32).exp2());
 }
+
+#[test]
+fn radius_alpha_sets_how_fast_the_merging_radius_shrinks() {
+    use cesta::chapters::bpm::{merge_radius2, merging_radius, MergeRadius};
+    let scene = shipped("cornell-box.toml", Some((16, 16)));
+    let settings = Settings::default();
+    // Unset, α is chapter 8's 2/3, and the option gives it the same bits.
+    let default = merging_radius(&settings, &Options::new()).unwrap();
+    assert_eq!(default, MergeRadius::default());
+    assert_eq!(merging_radius(&settings, &Options::new().with("radius-alpha", 2.0f32 / 3.0)).unwrap(), default);
+    let given = merging_radius(&settings, &Options::new().with("radius-alpha", 0.75)).unwrap();
+    assert_eq!((given.fraction, given.alpha), (default.fraction, 0.75));
+    // r_1 is the same; r_2² = r_1² (1 + α)/2; late on, r_i² ∝ i^(α − 1).
+    let r1_2 = merge_radius2(&scene, given, 0);
+    assert_eq!(r1_2, merge_radius2(&scene, default, 0));
+    assert!((merge_radius2(&scene, given, 1) / r1_2 - 0.875).abs() < 1e-6);
+    let late = |r: MergeRadius| f64::from(merge_radius2(&scene, r, 3999)) / f64::from(merge_radius2(&scene, r, 999));
+    assert!((late(given) - 4f64.powf(-0.25)).abs() < 1e-3, "{}", late(given));
+    assert!((late(default) - 4f64.powf(-1.0 / 3.0)).abs() < 1e-3, "{}", late(default));
+    // It reaches the render: another α, another image.
+    let (opts_a, opts_b) = (Options::new().with("merge-radius", 0.05), Options::new().with("merge-radius", 0.05).with("radius-alpha", 0.75));
+    let a = render_settings(&scene, "bpm", 3, &settings, &opts_a, 0);
+    let b = render_settings(&scene, "bpm", 3, &settings, &opts_b, 0);
+    assert!(a.pixels.iter().zip(&b.pixels).any(|(x, y)| x != y), "--radius-alpha must change the image after the first iteration");
+}

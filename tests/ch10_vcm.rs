@@ -23,7 +23,7 @@ fn merging_off_is_bdpt() {
 
 /// Full VCM, merging on even where `--algo vcm` would skip it.
 fn full_vcm(scene: &cesta::scene::Scene) -> Vcm {
-    let merge_radius = Options::new().get(&cesta::chapters::bpm::MERGE_RADIUS).unwrap();
+    let merge_radius = cesta::chapters::bpm::MergeRadius::default();
     Vcm { bdpt: Bdpt::new(scene), connections: true, merge: true, merge_radius, kd_tree: false, skipped_merging: false }
 }
 
@@ -106,7 +106,7 @@ fn recorded_vcm_weights_are_the_direct_weights_with_merges() {
         let settings = Settings { seed: 7, max_length: 6, heuristic };
         let n = u64::from(scene.camera.width * scene.camera.height);
         // A radius ten times the default, so that merging takes a good share of the weight.
-        let vcm = Vcm { merge_radius: 0.03, ..full_vcm(&scene) };
+        let vcm = Vcm { merge_radius: cesta::chapters::bpm::MergeRadius { fraction: 0.03, ..Default::default() }, ..full_vcm(&scene) };
         let r2 = cesta::chapters::bpm::merge_radius2(&scene, vcm.merge_radius, 0);
         let eta = f64::from(std::f32::consts::PI * r2) * n as f64;
         let (_, events) = cesta::record::recorded(0..n, || cesta::render::render_observed(&scene, &vcm, &settings, Stop::Iterations(1), false, None, &mut |_, _| {})).unwrap();

@@ -129,7 +129,7 @@ fn light_subpaths_are_skipped_where_nothing_can_join_them() {
     let full = Bdpt { light_subpaths: true, ..Bdpt::new(&scene) };
     let a = run(&skipping);
     assert_eq!(a.pixels, run(&full).pixels, "bdpt");
-    let merge_radius = cesta::options::Options::new().get(&cesta::chapters::bpm::MERGE_RADIUS).unwrap();
+    let merge_radius = cesta::chapters::bpm::MergeRadius::default();
     let vcm = |light_subpaths| Vcm { bdpt: Bdpt { light_subpaths, ..Bdpt::new(&scene) }, connections: true, merge: true, merge_radius, kd_tree: false, skipped_merging: false };
     assert_eq!(run(&vcm(false)).pixels, run(&vcm(true)).pixels, "vcm");
     let bpm = |light_subpaths| Bpm { hittable_lights: true, merge_radius, kd_tree: false, light_subpaths };

@@ -23,7 +23,7 @@
 //!    non-specular vertices — the photons, now with their MIS sums ([`LightVertices`]);
 //! 2. put them in a search structure (the engine's hash grid, or with `--kd-tree` chapter 5's kd-tree) for
 //!    this iteration's radius r_i (chapter 8's Knaus–Zwicker schedule, r_1 = `--merge-radius` ×
-//!    the scene's radius, [`merge_radius2`]);
+//!    the scene's radius, shrinking with α = `--radius-alpha`, [`merge_radius2`]);
 //! 3. trace one camera subpath per pixel; at each non-specular vertex merge with every light vertex
 //!    within r_i ([`LightVertices::merge`], weights tech. rep. (37)–(39)). A camera subpath that
 //!    reaches an emitter through mirrors and glass only (E S* L) adds its emission with weight 1:
@@ -62,7 +62,7 @@ pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "bpm",
     chapter: "09-robust-photon-mapping",
     summary: "bidirectional photon mapping: a merge at every camera vertex, combined by MIS",
-    options: &[&MERGE_RADIUS, &KD_TREE],
+    options: &[&MERGE_RADIUS, &RADIUS_ALPHA, &KD_TREE],
     new: |scene, settings, options| Ok(Box::new(Bpm::with_options(scene, settings, options)?)),
 };
 
@@ -75,27 +75,55 @@ pub const MERGE_RADIUS: OptionSpec = OptionSpec {
     help: "initial merging radius, as a fraction of the scene's bounding-sphere radius",
 };
 
+/// `--radius-alpha A`: how fast the merging radius shrinks, the α of the Knaus–Zwicker schedule
+/// (chapter 8's [`ALPHA`], 2/3, unless given; SmallVCM's is 0.75).
+pub const RADIUS_ALPHA: OptionSpec = OptionSpec {
+    name: "radius-alpha",
+    value: Some("A"),
+    default: None,
+    help: "how fast the merging radius shrinks: r_i² = r_1² Π (k + A)/(k + 1), A in (0, 1] (default 2/3; SmallVCM uses 0.75)",
+};
+
+/// The merging radius of chapters 9 and 10: the initial radius r_1 as a fraction of the scene's
+/// bounding-sphere radius (`--merge-radius`), and the α with which it shrinks (`--radius-alpha`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MergeRadius {
+    pub fraction: f32,
+    pub alpha: f32,
+}
+
+impl Default for MergeRadius {
+    /// `--merge-radius`'s default and chapter 8's α.
+    fn default() -> Self {
+        MergeRadius { fraction: Options::new().get(&MERGE_RADIUS).expect("the default of --merge-radius parses"), alpha: ALPHA }
+    }
+}
+
 /// What merging needs of the settings and options of chapters 9 and 10: paths of at most
 /// [`MAX_MERGE_LENGTH`] segments (a light vertex stores its path length in 14 bits,
-/// [`MergeVertex`]), and `--merge-radius`, a positive (finite) fraction of the scene's radius,
-/// which it returns.
+/// [`MergeVertex`]), `--merge-radius`, a positive (finite) fraction of the scene's radius, and
+/// `--radius-alpha` in (0, 1], which it returns.
 ///
 /// # Errors
-/// A longer `--max-length` (or scene `max_length`), with the limit; a radius that does not parse
-/// or is not positive, named.
-pub fn merging_radius(settings: &Settings, options: &Options) -> Result<f32, String> {
+/// A longer `--max-length` (or scene `max_length`), with the limit; a radius or α that does not
+/// parse or is out of range, named.
+pub fn merging_radius(settings: &Settings, options: &Options) -> Result<MergeRadius, String> {
     let l = settings.max_length;
     require(l <= MAX_MERGE_LENGTH, || format!("--max-length {l}: merging stores a light vertex's path length in 14 bits, so give at most {MAX_MERGE_LENGTH} segments"))?;
     let r: f32 = options.get(&MERGE_RADIUS)?;
-    crate::chapters::estimate::check_radius_fraction(MERGE_RADIUS.name, r)
+    let fraction = crate::chapters::estimate::check_radius_fraction(MERGE_RADIUS.name, r)?;
+    let alpha: f32 = options.value(&RADIUS_ALPHA)?.unwrap_or(ALPHA);
+    // α = 1 keeps the radius (a biased, not a consistent, estimator); α ≤ 0 would let it grow or stall at once.
+    require(alpha > 0.0 && alpha <= 1.0, || format!("--{} {alpha}: give a number in (0, 1], e.g. 0.75 (SmallVCM's) or 0.6667", RADIUS_ALPHA.name))?;
+    Ok(MergeRadius { fraction, alpha })
 }
 
-/// r_i² of iteration `iteration` (0-based): the Knaus–Zwicker schedule from r_1 = `merge_radius`
-/// × the scene's bounding-sphere radius.
+/// r_i² of iteration `iteration` (0-based): the Knaus–Zwicker schedule with `radius.alpha`, from
+/// r_1 = `radius.fraction` × the scene's bounding-sphere radius.
 #[must_use]
-pub fn merge_radius2(scene: &Scene, merge_radius: f32, iteration: u32) -> f32 {
-    let r1 = merge_radius * scene.bound_radius;
-    radius2_schedule(r1 * r1, iteration + 1, ALPHA)
+pub fn merge_radius2(scene: &Scene, radius: MergeRadius, iteration: u32) -> f32 {
+    let r1 = radius.fraction * scene.bound_radius;
+    radius2_schedule(r1 * r1, iteration + 1, radius.alpha)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -204,8 +232,8 @@ pub fn merge_contribution(light_beta: Vec3A, f_cos: Vec3A, cos: f32, weight: f32
 pub struct Bpm {
     /// The scene has emitters a ray can hit (else E S* L paths are not looked for).
     pub hittable_lights: bool,
-    /// The initial merging radius, as a fraction of the scene's bounding-sphere radius.
-    pub merge_radius: f32,
+    /// The initial merging radius, as a fraction of the scene's bounding-sphere radius, and its α.
+    pub merge_radius: MergeRadius,
     /// Search with the kd-tree instead of the hash grid.
     pub kd_tree: bool,
     /// Light subpaths traced: off where none could be merged (`SceneInfo::light_paths_contribute`).
@@ -213,7 +241,7 @@ pub struct Bpm {
 }
 
 impl Bpm {
-    /// BPM for `scene` with `options` (`--merge-radius`, `--kd-tree`).
+    /// BPM for `scene` with `options` (`--merge-radius`, `--radius-alpha`, `--kd-tree`).
     ///
     /// # Errors
     /// A radius out of range, or paths longer than the light vertices can record.

@@ -43,7 +43,7 @@
 
 use crate::bsdf::Mode;
 use crate::chapters::bdpt::{background_seen, emitter_seen, Bdpt};
-use crate::chapters::bpm::{merge_radius2, merging_radius, LightVertices, MERGE_RADIUS};
+use crate::chapters::bpm::{merge_radius2, merging_radius, LightVertices, MergeRadius, MERGE_RADIUS, RADIUS_ALPHA};
 use crate::chapters::ppm::KD_TREE;
 use crate::chapters::subpath::{extend, trace_light_subpath, MisContext, PathVertex};
 use crate::film::Frame;
@@ -60,7 +60,7 @@ pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "vcm",
     chapter: "10-vcm",
     summary: "vertex connection and merging: BDPT plus photon-map merging, all by MIS",
-    options: &[&MERGE_RADIUS, &KD_TREE, &NO_CONNECTIONS, &NO_MERGING],
+    options: &[&MERGE_RADIUS, &RADIUS_ALPHA, &KD_TREE, &NO_CONNECTIONS, &NO_MERGING],
     new: |scene, settings, options| {
         let merge_radius = merging_radius(settings, options)?;
         let (connections, merging) = (!options.flag(&NO_CONNECTIONS), !options.flag(&NO_MERGING));
@@ -85,8 +85,8 @@ pub struct Vcm {
     pub connections: bool,
     /// Vertex merging on (off: the estimator is BDPT's).
     pub merge: bool,
-    /// The initial merging radius, as a fraction of the scene's bounding-sphere radius.
-    pub merge_radius: f32,
+    /// The initial merging radius, as a fraction of the scene's bounding-sphere radius, and its α.
+    pub merge_radius: MergeRadius,
     /// Search the light vertices with the kd-tree instead of the hash grid.
     pub kd_tree: bool,
     /// Merging was asked for but skipped: the scene has no specular surfaces.
