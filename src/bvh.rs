@@ -99,7 +99,7 @@ impl Bvh {
     fn build_rec(&mut self, prims: &mut [BuildPrim]) -> usize {
         let node_index = self.nodes.len();
         let bounds = prims.iter().fold(Aabb::EMPTY, |a, p| a.union(p.bounds));
-        self.nodes.push(Node { min: bounds.min.into(), max: bounds.max.into(), offset: 0, count: 0 });
+        self.nodes.push(Node { min: bounds.min, max: bounds.max, offset: 0, count: 0 });
         let make_leaf = |bvh: &mut Bvh, prims: &mut [BuildPrim]| {
             bvh.nodes[node_index].offset = bvh.order.len() as u32;
             bvh.nodes[node_index].count = prims.len() as u32;
@@ -204,7 +204,7 @@ impl Bvh {
         while !self.balanced && kids.len() < 4 {
             let area = |bvh: &Bvh, k: usize| {
                 let nd = &bvh.nodes[k];
-                Aabb { min: nd.min.into(), max: nd.max.into() }.surface_area()
+                Aabb { min: nd.min, max: nd.max }.surface_area()
             };
             let Some((pos, _)) = kids
                 .iter()
