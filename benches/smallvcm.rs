@@ -37,11 +37,20 @@
 //! below the noise compared). One run's ratio is itself a random number: each MSE comes with its
 //! standard error over the pixels (`mse`), and the last table gives the ratio's 2σ interval and
 //! counts the pairs it puts clearly above or below 2 (one firefly in an image widens it).
+//! `CESTA_EQUAL_TIME_RUNS=N` (default 1) renders each pair N times, alternated, and compares the
+//! mean MSEs. The pixels' spread cannot see what moves from run to run (a rare firefly, how many
+//! iterations fit in the time, how SmallVCM's threads shared them: its MSE for light tracing
+//! moved by ±15 % between runs of 10 s on 2026-12-24), so with N ≥ 2 each mean's standard error
+//! is the larger of the runs' own (their standard deviation over √N) and the pixels' (over √N).
 //!
 //! What is compared: the same scenes (`scenes/cornell-*.toml` are SmallVCM's, see
 //! ../shared/reference-scenes.md), the same path lengths and samples per iteration (one camera
 //! path per pixel, one light path per pixel), the same MIS heuristic (cesta is run with
-//! `--mis balance`, SmallVCM's); `ppm` is run as `benches/reference.rs` runs it
+//! `--mis balance`, SmallVCM's); `bpm` and `vcm` with SmallVCM's merging radius, 0.003 of the
+//! scene's radius, shrinking with `--radius-alpha 0.75` (SmallVCM's α; cesta's default is the
+//! lecture's 2/3, whose r² after 60 iterations is 21 % below SmallVCM's: less bias, more noise;
+//! with 0.75 the Knaus–Zwicker product cesta uses gives an r² 6–9 % above SmallVCM's power law
+//! r₁² i^(α − 1) from the fourth iteration on). `ppm` is run as `benches/reference.rs` runs it
 //! (512² photon paths per pass, SmallVCM's radius 0.003 of the scene's radius). Both write their
 //! image at the end (SmallVCM an HDR file, cesta a PFM).
 
@@ -97,6 +106,10 @@ fn cesta_render(cesta: &Path, scene: &Path, algo: &str, out: &Path) -> Command {
     c.arg("render").arg(scene).args(["--algo", algo, "--max-length", "10", "--mis", "balance", "-q", "--out"]).arg(out);
     if algo == "ppm" {
         c.args(["--light-paths", "262144", "--max-radius", "0.003"]);
+    }
+    if matches!(algo, "bpm" | "vcm") {
+        // SmallVCM's radius shrinks with α = 0.75, cesta's by default with the lecture's 2/3.
+        c.args(["--radius-alpha", "0.75"]);
     }
     c
 }
@@ -168,7 +181,7 @@ fn main() {
     if !efficiency.is_empty() {
         println!("\nMSE × time from the same runs, SmallVCM's over cesta's (against the cached {reference_seconds} s references):\n");
         print_table(&efficiency, "");
-        print_intervals(&intervals);
+        print_intervals(&intervals, 1);
     }
 }
 
@@ -183,9 +196,13 @@ fn interval(si: usize, ai: usize, ratio: f64, (ms, se_s): (f64, f64), (mc, se_c)
 }
 
 /// The table of 2σ intervals, and how many lie wholly above or below 2.
-fn print_intervals(intervals: &[Interval]) {
-    // How far one run's figure can be trusted: ±2 standard errors of the ratio above.
-    println!("\nIts 2σ interval (from the spread of the pixels' squared errors, not the machine's drift):\n");
+fn print_intervals(intervals: &[Interval], runs: usize) {
+    // How far the figures can be trusted: ±2 standard errors of the ratio above.
+    if runs > 1 {
+        println!("\nIts 2σ interval (from the spread of the {runs} runs' MSEs, or of the pixels' squared errors where that is larger):\n");
+    } else {
+        println!("\nIts 2σ interval (from the spread of the pixels' squared errors, not the machine's drift):\n");
+    }
     print_grid(|si, ai| intervals.iter().find(|t| t.0 == si && t.1 == ai).map(|t| format!("{:.2}–{:.2}", t.2, t.3)));
     let below = intervals.iter().filter(|t| t.3 < 2.0).count();
     let above = intervals.iter().filter(|t| t.2 >= 2.0).count();
@@ -230,6 +247,7 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &Filter) {
     std::fs::create_dir_all(&refs).unwrap();
     let reference_seconds: f64 = cesta::app::bench::env_or("CESTA_REFERENCE_SECONDS", 300.0);
     let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let runs: usize = cesta::app::bench::env_or("CESTA_EQUAL_TIME_RUNS", 1usize).max(1);
     let out = std::env::temp_dir().join(format!("cesta-vs-smallvcm-{}", std::process::id()));
     std::fs::create_dir_all(&out).unwrap();
     for &seconds in times {
@@ -237,28 +255,41 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &Filter) {
         // Per pair: the 2σ interval of the MSE × time ratio (see `mse`).
         let mut intervals: Vec<Interval> = Vec::new();
         for (si, (file, id, name)) in SCENES.iter().enumerate() {
-            for (ai, (algo, theirs, _)) in ALGOS.iter().enumerate() {
+            for (ai, (algo, their_algo, _)) in ALGOS.iter().enumerate() {
                 if !filter.keeps(file, algo) {
                     continue;
                 }
                 let reference = Reference::get(cesta, &scenes.join(file), &refs, algo, reference_seconds, true).unwrap();
-                let mut s = Command::new(smallvcm);
-                let cpu = seconds * threads as f64;
-                s.args(["-s", &id.to_string(), "-a", theirs, "-t", &cpu.to_string(), "-o"]).arg(out.join("smallvcm.hdr")).current_dir(&out);
-                let wall_s = timed(s).as_secs_f64();
-                let mut c = cesta_render(cesta, &scenes.join(file), algo, &out.join("cesta.pfm"));
-                c.args(["--time", &seconds.to_string()]);
-                let wall_c = timed(c).as_secs_f64();
-                let theirs_img = read_hdr(&out.join("smallvcm.hdr"));
-                let ours_img = Image::load(&out.join("cesta.pfm")).unwrap();
-                let Some(((ms, se_s), (mc, se_c))) = reference.errors(&theirs_img, &ours_img, &format!("{seconds} s, {name:26} {algo:5}")) else { continue };
+                let what = format!("{seconds} s, {name:26} {algo:5}");
+                // Per run: (wall time, MSE, its standard error, image mean) of SmallVCM, then of cesta.
+                let (mut theirs, mut ours) = (Vec::new(), Vec::new());
+                for run in 0..runs {
+                    let mut s = Command::new(smallvcm);
+                    let cpu = seconds * threads as f64;
+                    s.args(["-s", &id.to_string(), "-a", their_algo, "-t", &cpu.to_string(), "-o"]).arg(out.join("smallvcm.hdr")).current_dir(&out);
+                    let wall_s = timed(s).as_secs_f64();
+                    let mut c = cesta_render(cesta, &scenes.join(file), algo, &out.join("cesta.pfm"));
+                    c.args(["--time", &seconds.to_string()]);
+                    let wall_c = timed(c).as_secs_f64();
+                    let theirs_img = read_hdr(&out.join("smallvcm.hdr"));
+                    let ours_img = Image::load(&out.join("cesta.pfm")).unwrap();
+                    let Some(((ms, se_s), (mc, se_c))) = reference.errors(&theirs_img, &ours_img, &what) else { continue };
+                    if runs > 1 {
+                        eprintln!("{what} run {}: SmallVCM {wall_s:6.2} s MSE {ms:.3e}, cesta {wall_c:6.2} s MSE {mc:.3e}: ratio {:.2}", run + 1, ms / mc);
+                    }
+                    theirs.push((wall_s, ms, se_s, mean(&theirs_img, &reference.skip)));
+                    ours.push((wall_c, mc, se_c, mean(&ours_img, &reference.skip)));
+                }
+                if theirs.is_empty() {
+                    continue;
+                }
+                let ((wall_s, ms, se_s, mean_s), (wall_c, mc, se_c, mean_c)) = (over_runs(&theirs), over_runs(&ours));
                 let ratio = ms / mc;
                 eprintln!(
-                    "{seconds} s, {name:26} {algo:5}: SmallVCM {wall_s:6.2} s MSE {ms:.3e} ±{:.0} % (mean {:.4}), cesta {wall_c:6.2} s MSE {mc:.3e} ±{:.0} % (mean {:.4}), reference mean {:.4}, its own variance {:.3e} (taken out){}: ratio {ratio:.2}",
+                    "{what}: SmallVCM {wall_s:6.2} s MSE {ms:.3e} ±{:.0} % (mean {mean_s:.4}), cesta {wall_c:6.2} s MSE {mc:.3e} ±{:.0} % (mean {mean_c:.4}){}, reference mean {:.4}, its own variance {:.3e} (taken out){}: ratio {ratio:.2}",
                     100.0 * se_s / ms,
-                    mean(&theirs_img, &reference.skip),
                     100.0 * se_c / mc,
-                    mean(&ours_img, &reference.skip),
+                    if theirs.len() > 1 { format!(", means of {} runs", theirs.len()) } else { String::new() },
                     mean(&reference.mean, &reference.skip),
                     reference.noise,
                     match reference.skip.iter().filter(|s| **s).count() {
@@ -279,9 +310,24 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &Filter) {
         // of its efficiency) takes out who ran longer.
         println!("\nThe same, MSE × wall time (SmallVCM's over cesta's):\n");
         print_table(&per_second, "");
-        print_intervals(&intervals);
+        print_intervals(&intervals, runs);
     }
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// The means over runs of (wall time, MSE, MSE's standard error, image mean): one run's own, or
+/// for several runs the mean MSE with the larger of two standard errors, the runs' spread over √N
+/// and the pixels' (their mean) over √N. The pixels' error alone would treat what varies from run
+/// to run (a firefly, the iterations that fit in the time) as fixed.
+fn over_runs(runs: &[(f64, f64, f64, f64)]) -> (f64, f64, f64, f64) {
+    let n = runs.len() as f64;
+    let avg = |f: fn(&(f64, f64, f64, f64)) -> f64| runs.iter().map(f).sum::<f64>() / n;
+    let (wall, mse, se_pixels, img_mean) = (avg(|r| r.0), avg(|r| r.1), avg(|r| r.2), avg(|r| r.3));
+    if runs.len() == 1 {
+        return (wall, mse, se_pixels, img_mean);
+    }
+    let var = runs.iter().map(|r| (r.1 - mse).powi(2)).sum::<f64>() / (n - 1.0);
+    (wall, mse, (var / n).sqrt().max(se_pixels / n.sqrt()), img_mean)
 }
 
 /// A long render of a scene to compare images with, and what the comparison leaves out.
