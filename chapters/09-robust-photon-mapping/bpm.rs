@@ -113,8 +113,10 @@ pub fn merging_radius(settings: &Settings, options: &Options) -> Result<MergeRad
     let r: f32 = options.get(&MERGE_RADIUS)?;
     let fraction = crate::chapters::estimate::check_radius_fraction(MERGE_RADIUS.name, r)?;
     let alpha: f32 = options.value(&RADIUS_ALPHA)?.unwrap_or(ALPHA);
-    // α = 1 keeps the radius (a biased, not a consistent, estimator); α ≤ 0 would let it grow or stall at once.
-    require(alpha > 0.0 && alpha <= 1.0, || format!("--{} {alpha}: give a number in (0, 1], e.g. 0.75 (SmallVCM's) or 0.6667", RADIUS_ALPHA.name))?;
+    // α = 1 keeps the radius fixed (a biased estimator, not a consistent one). At α ≤ 0 the radius
+    // shrinks so fast (r² ∝ 1/i or faster) that the noise stops falling: Knaus & Zwicker's
+    // schedule converges for 0 < α < 1.
+    require(alpha > 0.0 && alpha <= 1.0, || format!("--{} {alpha}: give a number in (0, 1], e.g. 0.75 (SmallVCM's) or 0.6666667 (2/3, the default)", RADIUS_ALPHA.name))?;
     Ok(MergeRadius { fraction, alpha })
 }
 
