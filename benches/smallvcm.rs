@@ -42,6 +42,13 @@
 //! iterations fit in the time, how SmallVCM's threads shared them: its MSE for light tracing
 //! moved by ±15 % between runs of 10 s on 2026-12-24), so with N ≥ 2 each mean's standard error
 //! is the larger of the runs' own (their standard deviation over √N) and the pixels' (over √N).
+//! Run k has random numbers of its own: cesta gets `--seed k`, SmallVCM `SMALLVCM_SEED=1234 +
+//! 1000 k` in its environment. SmallVCM's seed is fixed in its source (1234 plus the thread), so
+//! for N ≥ 2 its build needs one more line: in `ParseCommandline` (`src/config.hxx`), set
+//! `oConfig.mBaseSeed = std::getenv("SMALLVCM_SEED") ? std::atoi(std::getenv("SMALLVCM_SEED")) :
+//! 1234;`. Unset, the patched binary renders what the release does. The benchmark checks the
+//! binary with two one-iteration renders and stops if their images are the same: N runs of one
+//! seed are one sample with N iteration counts, not N samples.
 //!
 //! What is compared: the same scenes (`scenes/cornell-*.toml` are SmallVCM's, see
 //! ../shared/reference-scenes.md), the same path lengths and samples per iteration (one camera
@@ -250,6 +257,15 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &Filter) {
     let runs: usize = cesta::app::bench::env_or("CESTA_EQUAL_TIME_RUNS", 1usize).max(1);
     let out = std::env::temp_dir().join(format!("cesta-vs-smallvcm-{}", std::process::id()));
     std::fs::create_dir_all(&out).unwrap();
+    if runs > 1 && !takes_seed(smallvcm, &out) {
+        eprintln!(
+            "{}: SMALLVCM_SEED does not change its image, so its {runs} runs would repeat one set of random numbers. \
+             Patch its seed as the header of benches/smallvcm.rs says, or set CESTA_EQUAL_TIME_RUNS=1.",
+            smallvcm.display()
+        );
+        let _ = std::fs::remove_dir_all(&out);
+        std::process::exit(2);
+    }
     for &seconds in times {
         let (mut table, mut per_second): (Vec<Cell>, Vec<Cell>) = (Vec::new(), Vec::new());
         // Per pair: the 2σ interval of the MSE × time ratio (see `mse`).
@@ -267,9 +283,10 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &Filter) {
                     let mut s = Command::new(smallvcm);
                     let cpu = seconds * threads as f64;
                     s.args(["-s", &id.to_string(), "-a", their_algo, "-t", &cpu.to_string(), "-o"]).arg(out.join("smallvcm.hdr")).current_dir(&out);
+                    s.env("SMALLVCM_SEED", smallvcm_seed(run).to_string());
                     let wall_s = timed(s).as_secs_f64();
                     let mut c = cesta_render(cesta, &scenes.join(file), algo, &out.join("cesta.pfm"));
-                    c.args(["--time", &seconds.to_string()]);
+                    c.args(["--time", &seconds.to_string(), "--seed", &run.to_string()]);
                     let wall_c = timed(c).as_secs_f64();
                     let theirs_img = read_hdr(&out.join("smallvcm.hdr"));
                     let ours_img = Image::load(&out.join("cesta.pfm")).unwrap();
@@ -315,6 +332,25 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &Filter) {
     let _ = std::fs::remove_dir_all(&out);
 }
 
+/// SmallVCM's base seed for equal-time run `run` (its threads add their index): 1234, its own,
+/// for the first run, then 1000 apart.
+fn smallvcm_seed(run: usize) -> usize {
+    1234 + 1000 * run
+}
+
+/// Whether `smallvcm` reads `SMALLVCM_SEED` (see the header): one iteration of path tracing on
+/// the point variant with the first two runs' seeds, written in `dir`, must differ.
+fn takes_seed(smallvcm: &Path, dir: &Path) -> bool {
+    let render = |run: usize| {
+        let file = dir.join(format!("seed-{run}.hdr"));
+        let mut s = Command::new(smallvcm);
+        s.args(["-s", "2", "-a", "pt", "-i", "1", "-o"]).arg(&file).current_dir(dir).env("SMALLVCM_SEED", smallvcm_seed(run).to_string());
+        timed(s);
+        std::fs::read(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()))
+    };
+    render(0) != render(1)
+}
+
 /// The means over runs of (wall time, MSE, MSE's standard error, image mean): one run's own, or
 /// for several runs the mean MSE with the larger of two standard errors, the runs' spread over √N
 /// and the pixels' (their mean) over √N. The pixels' error alone would treat what varies from run
@@ -347,7 +383,7 @@ impl Reference {
     /// The unbiased algorithms that cannot sample every path (pt, lt, bdpt miss some caustics)
     /// are compared with a long render of their own, so that what both programs miss alike does
     /// not count; the photon mappers with vcm's full image. It is rendered as two halves with
-    /// seeds of their own (neither is cesta's default seed, so no sample of the compared render
+    /// seeds of their own (far from the runs' seeds 0, 1, …, so no sample of a compared render
     /// is in it), and their difference says how noisy the reference is (see `reference_noise`).
     fn get(cesta: &Path, scene: &Path, refs: &Path, algo: &str, seconds: f64, render: bool) -> Option<Reference> {
         let ref_algo = if matches!(algo, "pt" | "lt" | "bdpt") { algo } else { "vcm" };
