@@ -6,7 +6,7 @@
 //! cargo run --release -- diagram scenes/cornell-box.toml --kind paths --algo pt --pixel 200,300 --out paths.png
 //! ```
 
-use crate::chapters::bpm::{merge_radius2, MergeRadius, MERGE_RADIUS};
+use crate::chapters::bpm::first_merge_radius;
 use crate::diagram::{default_pixel, focus, group, joins, record_items, subpaths, vertex_legend, DiagramEntry, DiagramOptions, Drawing, Ink, Key, Panel, Projection, View};
 use crate::record::{Event, Side};
 use crate::scene::Scene;
@@ -40,7 +40,7 @@ pub fn paths(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
     };
     let mut d = Drawing::new(scene, &proj, format!("{algo}: {what} (seed {})", o.settings.seed), true);
     let mut panel = Panel { caption: "solid: subpaths; dashed: connections that contributed".into(), items: Vec::new() };
-    let r = merge_radius2(scene, MergeRadius { fraction: o.options.get(&MERGE_RADIUS)?, ..MergeRadius::default() }, 0).sqrt();
+    let r = first_merge_radius(scene, &o.options)?;
     for events in group(events).values() {
         // BPM merges with every light path, none is this pixel's own: its light paths are not drawn.
         let events: Vec<Event> = events.iter().filter(|e| algo != "bpm" || !matches!(e, Event::LightStart(_) | Event::Vertex { side: Side::Light, .. })).copied().collect();

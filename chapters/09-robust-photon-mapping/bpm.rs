@@ -128,6 +128,16 @@ pub fn merge_radius2(scene: &Scene, radius: MergeRadius, iteration: u32) -> f32 
     radius2_schedule(r1 * r1, iteration + 1, radius.alpha)
 }
 
+/// r_1, the first iteration's merging radius, from `--merge-radius` in `options` (the diagrams
+/// draw it; α does not matter before the radius first shrinks).
+///
+/// # Errors
+/// A `--merge-radius` that does not parse, named.
+pub fn first_merge_radius(scene: &Scene, options: &Options) -> Result<f32, String> {
+    let radius = MergeRadius { fraction: options.get(&MERGE_RADIUS)?, ..MergeRadius::default() };
+    Ok(merge_radius2(scene, radius, 0).sqrt())
+}
+
 // ---------------------------------------------------------------------------------------------
 // The merge
 // ---------------------------------------------------------------------------------------------

@@ -5,7 +5,7 @@
 //! cargo run --release -- diagram scenes/cornell-small-spheres-point.toml --kind vcm --out vcm.png
 //! ```
 
-use crate::chapters::bpm::{merge_radius2, MergeRadius, MERGE_RADIUS};
+use crate::chapters::bpm::first_merge_radius;
 use crate::diagram::{candidates, group, joins, record_items, subpaths, vertex_legend, DiagramEntry, DiagramOptions, Drawing, Ink, Key, Panel, Projection, View};
 use crate::record::{Event, Join, Side};
 use crate::scene::Scene;
@@ -51,7 +51,7 @@ pub fn vcm(scene: &Scene, o: &DiagramOptions) -> Result<Drawing, String> {
         return Err(format!("{algo} made no contribution at pixel {},{}: try another --pixel or --seed", p.x, p.y));
     }
     let proj = Projection::new(scene, o.view.unwrap_or(View::Side));
-    let r = merge_radius2(scene, MergeRadius { fraction: o.options.get(&MERGE_RADIUS)?, ..MergeRadius::default() }, 0).sqrt();
+    let r = first_merge_radius(scene, &o.options)?;
     let merges = camera_joins.iter().filter(|e| matches!(e, Event::Joined { join: Join::Merge, .. })).count();
     // The box, not the camera: the first segment leaves the panel toward the pinhole.
     let title = if algo == "bpm" {
