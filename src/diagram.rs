@@ -404,13 +404,15 @@ pub fn default_pixel(scene: &Scene) -> UVec2 {
 }
 
 /// Renders one iteration of algorithm `entry` (with those of `options` it has) on a one-thread
-/// pool of the recorder's, recording the items `focus`.
+/// pool of the recorder's, recording the items `focus`. The camera pass traces only the focused
+/// pixels ([`record::recorded_focus_only`]): a diagram draws their events, never the film.
 ///
 /// # Errors
 /// An option value the algorithm refuses, or a recording that failed.
 pub fn record_items(scene: &Scene, settings: &Settings, entry: &AlgorithmEntry, options: &Options, focus: Vec<u64>) -> Result<Vec<(u64, Event)>, String> {
     let a = entry.build(scene, settings, &options.restricted(entry.options))?;
-    let (_, events) = record::recorded(focus, || render_observed(scene, a.as_ref(), settings, Stop::Iterations(1), false, None, &mut |_, _| {}))?;
+    let (_, events) = record::recorded_focus_only(focus, || render_observed(scene, a.as_ref(), settings, Stop::Iterations(1), false, None, &mut |_, _| {}))
+        .map_err(|e| if matches!(entry.name, "bpm" | "vcm") { format!("{e}: too many merges to draw; give a smaller --merge-radius (the default is 0.003)") } else { e })?;
     Ok(events)
 }
 

@@ -71,7 +71,16 @@ thread_local! {
     static FOCUS: RefCell<BTreeSet<u64>> = const { RefCell::new(BTreeSet::new()) };
     static STORE: RefCell<Vec<(u64, Event)>> = const { RefCell::new(Vec::new()) };
     static ITEM: Cell<Option<u64>> = const { Cell::new(None) };
+    /// Whether the camera pass skips the pixels outside the focus (see [`recorded_focus_only`]).
+    static FOCUS_ONLY: Cell<bool> = const { Cell::new(false) };
+    /// Whether the store reached [`MAX_EVENTS`] and has dropped events since.
+    static FULL: Cell<bool> = const { Cell::new(false) };
 }
+
+/// The most events one recording keeps (about 150 MB). A `vcm` diagram with a merging radius of
+/// a tenth of the scene's records some 600 000; with the whole scene as the radius every camera
+/// vertex merges with every light vertex, and the store grew by gigabytes.
+pub const MAX_EVENTS: usize = 1 << 20;
 
 /// Whether any recorder is on (cheap: the check every recording site makes first).
 #[inline]
@@ -87,11 +96,28 @@ pub fn enabled() -> bool {
 /// other tests' renders, are not recorded; if `f` panics, the recorder is switched off again.
 ///
 /// # Errors
-/// If the thread cannot be started (then nothing runs).
+/// If the thread cannot be started (then nothing runs), or the items made more than
+/// [`MAX_EVENTS`] events (then the events past it are dropped, and so is the result).
 pub fn recorded<R: Send>(focus: impl IntoIterator<Item = u64>, f: impl FnOnce() -> R + Send) -> Result<(R, Vec<(u64, Event)>), String> {
+    recording(focus, false, f)
+}
+
+/// [`recorded`] for when only the events matter (the diagrams): the camera pass traces the
+/// focused pixels only, so the film misses every other pixel's camera path. The light paths are
+/// all traced, as the focused pixels join and merge with them. The focused items' events are the
+/// ones [`recorded`] gives (each pixel has its own random numbers), in far less time where camera
+/// paths are dear: a `vcm` diagram with a merging radius of 0.1 took minutes.
+///
+/// # Errors
+/// As [`recorded`]; past [`MAX_EVENTS`] events the camera pass also stops tracing.
+pub fn recorded_focus_only<R: Send>(focus: impl IntoIterator<Item = u64>, f: impl FnOnce() -> R + Send) -> Result<(R, Vec<(u64, Event)>), String> {
+    recording(focus, true, f)
+}
+
+fn recording<R: Send>(focus: impl IntoIterator<Item = u64>, focus_only: bool, f: impl FnOnce() -> R + Send) -> Result<(R, Vec<(u64, Event)>), String> {
     let focus: BTreeSet<u64> = focus.into_iter().collect();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().map_err(|e| format!("cannot record: {e}"))?;
-    Ok(pool.install(move || {
+    pool.install(move || {
         /// Switches the worker's recorder off when dropped, also while unwinding.
         struct Off;
         impl Drop for Off {
@@ -99,22 +125,38 @@ pub fn recorded<R: Send>(focus: impl IntoIterator<Item = u64>, f: impl FnOnce() 
                 ON.fetch_sub(1, Ordering::SeqCst);
                 FOCUS.with(|x| x.borrow_mut().clear());
                 ITEM.with(|c| c.set(None));
+                FOCUS_ONLY.with(|c| c.set(false));
+                FULL.with(|c| c.set(false));
             }
         }
         FOCUS.with(|x| *x.borrow_mut() = focus);
         STORE.with(|x| x.borrow_mut().clear());
+        FOCUS_ONLY.with(|c| c.set(focus_only));
         ON.fetch_add(1, Ordering::SeqCst);
         let off = Off;
         let r = f();
+        let full = FULL.with(Cell::get);
         drop(off);
-        (r, STORE.with(|x| std::mem::take(&mut *x.borrow_mut())))
-    }))
+        let events = STORE.with(|x| std::mem::take(&mut *x.borrow_mut()));
+        if full {
+            return Err(format!("more than {MAX_EVENTS} events recorded (the vertices, joins and merges of the chosen items), the most one recording keeps"));
+        }
+        Ok((r, events))
+    })
 }
 
 /// The render loops call this before each item when recording (see [`enabled`]).
 pub fn begin_item(item: u64) {
     let focused = FOCUS.with(|x| x.borrow().contains(&item));
     ITEM.with(|c| c.set(focused.then_some(item)));
+}
+
+/// [`begin_item`] for a pixel of the camera pass, and whether the pass leaves it out: under
+/// [`recorded_focus_only`], a pixel outside the focus, and every pixel once the store is full.
+#[must_use]
+pub fn begin_pixel(item: u64) -> bool {
+    begin_item(item);
+    FOCUS_ONLY.with(Cell::get) && (current_item().is_none() || FULL.with(Cell::get))
 }
 
 /// Ends the current item (after a loop, so stray events are not attributed to it).
@@ -145,7 +187,14 @@ pub fn record(f: impl FnOnce() -> Event) {
 fn record_now(f: impl FnOnce() -> Event) {
     if let Some(item) = ITEM.with(Cell::get) {
         let e = f();
-        STORE.with(|x| x.borrow_mut().push((item, e)));
+        STORE.with(|x| {
+            let mut store = x.borrow_mut();
+            if store.len() < MAX_EVENTS {
+                store.push((item, e));
+            } else {
+                FULL.with(|c| c.set(true));
+            }
+        });
     }
 }
 

@@ -169,10 +169,10 @@ where
             let mut scratch = init();
             for (x, px) in row.iter_mut().enumerate() {
                 let index = y as u64 * width as u64 + x as u64;
-                let mut rng = Rng::for_item(settings.seed, iteration as u64, DOMAIN_CAMERA, index);
-                if crate::record::enabled() {
-                    crate::record::begin_item(index);
+                if crate::record::enabled() && crate::record::begin_pixel(index) {
+                    continue; // a diagram's recording, which needs only the chosen pixels
                 }
+                let mut rng = Rng::for_item(settings.seed, iteration as u64, DOMAIN_CAMERA, index);
                 let v = f(UVec2::new(x as u32, y as u32), &mut rng, &mut splats, &mut scratch);
                 if valid_sample(v) {
                     *px += v;

@@ -299,6 +299,11 @@ fn corpus(dir: &Path) -> Vec<Case> {
     for (algo, option, value) in [("bpm", "--merge-radius", "1e-25"), ("vcm", "--merge-radius", "1e-7"), ("vcm", "--merge-radius", "1e6"), ("pm", "--max-radius", "1e-30"), ("ppm", "--max-radius", "1e-9"), ("pm-direct", "--max-radius", "1e39")] {
         c.push(case(9, render(cb, &["--algo", algo, option, value]), &[&format!("{option} {value}")]));
     }
+    // A merging radius of the whole scene, allowed, in a diagram: every camera vertex of the 64
+    // pixels it looks at merges with every light vertex (the recorder grew by gigabytes).
+    let cornell = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell-box.toml");
+    let cornell = cornell.to_str().unwrap();
+    c.push(case(9, strings(&["diagram", cornell, "--kind", "vcm", "--merge-radius", "1", "--out", "merges.png"]), &["more than 1048576 events", "give a smaller --merge-radius"]));
 
     // 10. Files outside the scene's folder are not read, nor shown.
     let outside = variant(dir, "outside.toml", "file = \"mesh.obj\"", "file = \"../secret.txt\"\nmaterial = \"white\"");

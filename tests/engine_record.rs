@@ -54,6 +54,30 @@ fn recorded_contributions_add_up_to_the_film() {
     }
 }
 
+/// The diagrams' recording (`record::recorded_focus_only`) traces the camera paths of the chosen
+/// pixels only: their events are, bit for bit, the ones a full recording gives, for every
+/// algorithm that records, while the film holds nothing from a camera path of another pixel.
+#[test]
+fn recording_only_the_focus_keeps_the_focused_events() {
+    let scene = shipped("cornell-small-spheres-point.toml", Some((32, 24)));
+    let settings = Settings { seed: 5, max_length: 8, ..Settings::default() };
+    let wide = cesta::options::Options::new().with("merge-radius", 0.03);
+    let focus = [3u64, 100, 377, 700];
+    for algo in ["pt", "lt", "bdpt", "bpm", "vcm"] {
+        let entry = cesta::chapters::find(algo).unwrap();
+        let a = entry.build(&scene, &settings, &wide.restricted(entry.options)).unwrap();
+        let render = || render_observed(&scene, a.as_ref(), &settings, Stop::Iterations(1), false, None, &mut |_, _| {});
+        let ((full_film, _), full) = record::recorded(focus, render).unwrap();
+        let ((film, _), only) = record::recorded_focus_only(focus, render).unwrap();
+        assert!(full.len() >= 10, "{algo}: {} events", full.len());
+        assert_eq!(format!("{full:?}"), format!("{only:?}"), "{algo}");
+        let lit = |f: &cesta::film::Film| f.image().pixels.iter().filter(|p| p.max_element() > 0.0).count();
+        if algo == "pt" {
+            assert!(lit(&film) <= focus.len() && lit(&full_film) > 100, "{algo}: {} and {} pixels lit", lit(&film), lit(&full_film));
+        }
+    }
+}
+
 /// Recording does not disturb the render or get disturbed by others: with the recorder on, the
 /// film is the one a plain two-thread render makes, bit for bit; the events recorded while other
 /// threads render (on the global pool) are the events recorded alone.
