@@ -86,3 +86,37 @@ fn ppm_error_falls_with_iterations_on_the_default_box() {
     assert!(errors[0] > errors[1] && errors[1] > errors[2], "{errors:?}");
     assert!(errors[2] < 0.7 * errors[0], "{errors:?}");
 }
+
+/// `--radius-alpha` is the α of the update: at 1 every point keeps all its photons and its first
+/// radius; at the default 2/3 and at SmallVCM's 0.75 the radii shrink, the faster the smaller α;
+/// values outside (0, 1] are refused with the option's name.
+#[test]
+fn radius_alpha_sets_how_fast_the_radii_shrink() {
+    use cesta::chapters::ppm::ProgressivePhotonMapping;
+    let scene = shipped("cornell-box.toml", Some((24, 24)));
+    let settings = Settings { seed: 2, ..Settings::default() };
+    let mean_r2 = |alpha: Option<&str>| {
+        let mut o = Options::new().with("photons", 20_000);
+        if let Some(a) = alpha {
+            o = o.with("radius-alpha", a);
+        }
+        let ppm = ProgressivePhotonMapping::with_options(&o).unwrap();
+        let _ = cesta::render::render_with_threads(&scene, &ppm, &settings, cesta::render::Stop::Iterations(8), 1, false, None);
+        let p = ppm.points();
+        assert!(p.len() > 200, "{} points", p.len());
+        (p.iter().map(|p| f64::from(p.r2)).sum::<f64>() / p.len() as f64, p.iter().map(|p| p.r2).fold(0.0f32, f32::max))
+    };
+    let first = {
+        let r = ProgressivePhotonMapping::with_options(&Options::new()).unwrap().max_radius * scene.bound_radius;
+        f64::from(r * r)
+    };
+    let (fixed, fixed_max) = mean_r2(Some("1"));
+    let (lecture, _) = mean_r2(None);
+    let (smallvcm, _) = mean_r2(Some("0.75"));
+    assert!((fixed - first).abs() < 1e-6 * first && f64::from(fixed_max) <= first * (1.0 + 1e-6), "α = 1: mean r² {fixed}, first {first}");
+    assert!(lecture < smallvcm && smallvcm < 0.9 * first, "mean r²: α = 2/3 {lecture}, 0.75 {smallvcm}, first {first}");
+    for bad in ["0", "1.5", "-0.5", "nan", "x"] {
+        let err = ProgressivePhotonMapping::with_options(&Options::new().with("radius-alpha", bad)).err().unwrap_or_default();
+        assert!(err.contains("--radius-alpha"), "--radius-alpha {bad}: {err}");
+    }
+}

@@ -18,9 +18,10 @@
 //!
 //!      N' = N + α M,   R' = R √((N + α M)/(N + M)),   τ' = (τ + Φ_M) (R'/R)²,
 //!
-//!    i.e. only the fraction α of the new photons is kept, and the radius shrinks so that the photon
-//!    *density* stays consistent. The radiance is L = τ / (π R² N_emitted). With α ∈ (0, 1) both the
-//!    bias (R → 0) and the variance (N → ∞) go to zero: the estimate is consistent in one render.
+//!    i.e. only the fraction α of the new photons is kept (`--radius-alpha`, 2/3 unless given),
+//!    and the radius shrinks so that the photon *density* stays consistent. The radiance is
+//!    L = τ / (π R² N_emitted). With α ∈ (0, 1) both the bias (R → 0) and the variance (N → ∞) go
+//!    to zero: the estimate is consistent in one render. At α = 1 the radius stays put.
 //!
 //! Every iteration writes the current estimate of every pixel (the render keeps the last, not the
 //! mean: `Algorithm::cumulative`). The camera pass is done once, so the image is not
@@ -35,6 +36,7 @@
 //! Run it:
 //! ```text
 //! cargo run --release -- render scenes/cornell-box.toml --algo ppm --spp 64 --out ppm.png
+//! cargo run --release -- render scenes/cornell-box.toml --algo ppm --spp 64 --radius-alpha 0.9 --out ppm-a09.png
 //! cargo run --release -- render scenes/pool-caustic.toml --algo ppm --spp 64 --photons 500000 --out pool-ppm.png
 //! ```
 
@@ -57,9 +59,31 @@ pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "ppm",
     chapter: "08-progressive-photon-mapping",
     summary: "progressive photon mapping: measurement points, photon passes, shrinking radii",
-    options: &[&PHOTONS, &LIGHT_PATHS, &MAX_RADIUS, &KD_TREE],
+    options: &[&PHOTONS, &LIGHT_PATHS, &MAX_RADIUS, &RADIUS_ALPHA, &KD_TREE],
     new: |_, _, options| Ok(Box::new(ProgressivePhotonMapping::with_options(options)?)),
 };
+
+/// `--radius-alpha A`: the α of the radius update, the fraction of a pass's photons a point keeps
+/// (here, and in chapters 9–10 the α of the Knaus–Zwicker schedule); [`ALPHA`] unless given.
+pub const RADIUS_ALPHA: OptionSpec = OptionSpec {
+    name: "radius-alpha",
+    value: Some("A"),
+    default: None,
+    help: "how fast the radius shrinks: the fraction of new photons kept (ppm), r_i² = r_1² Π (k + A)/(k + 1) (bpm, vcm); A in (0, 1] (default 2/3; SmallVCM uses 0.75)",
+};
+
+/// `--radius-alpha`, checked: in (0, 1], [`ALPHA`] if not given.
+///
+/// # Errors
+/// A value that does not parse or lies outside (0, 1], named.
+pub fn radius_alpha(options: &Options) -> Result<f32, String> {
+    let alpha: f32 = options.value(&RADIUS_ALPHA)?.unwrap_or(ALPHA);
+    // α = 1 keeps the radius fixed (a biased estimator, not a consistent one). At α ≤ 0 the radius
+    // shrinks so fast (r² ∝ 1/i or faster) that the noise stops falling: the schedule converges
+    // for 0 < α < 1 (Hachisuka et al. 2008; Knaus & Zwicker 2011).
+    require(alpha > 0.0 && alpha <= 1.0, || format!("--{} {alpha}: give a number in (0, 1], e.g. 0.75 (SmallVCM's) or 0.6666667 (2/3, the default)", RADIUS_ALPHA.name))?;
+    Ok(alpha)
+}
 
 /// `--light-paths N`: exactly N photon paths per pass, instead of passes that store `--photons`
 /// (SmallVCM's way, for the side-by-side benchmark).
@@ -149,6 +173,8 @@ pub struct ProgressivePhotonMapping {
     pub light_paths: Option<u64>,
     /// The initial radius, as a fraction of the scene's bounding-sphere radius (`--max-radius`).
     pub max_radius: f32,
+    /// The fraction of a pass's photons a point keeps (`--radius-alpha`, [`ALPHA`] by default).
+    pub alpha: f32,
     /// Search with chapter 5's kd-tree instead of the hash grid.
     pub kd_tree: bool,
 }
@@ -188,7 +214,8 @@ impl ProgressivePhotonMapping {
             require(n <= MAX_STORED, || format!("--light-paths {n}: give at most {MAX_STORED} photon paths per pass; more passes average more"))?;
         }
         let photons = check_stored(&PHOTONS, options.get(&PHOTONS)?, 1)?;
-        Ok(ProgressivePhotonMapping { state: Mutex::new(None), photons, light_paths, max_radius, kd_tree: options.flag(&KD_TREE) })
+        let alpha = radius_alpha(options)?;
+        Ok(ProgressivePhotonMapping { state: Mutex::new(None), photons, light_paths, max_radius, alpha, kd_tree: options.flag(&KD_TREE) })
     }
 
     /// The measurement points as they stand after the iterations run so far (for the `ppm`
@@ -250,7 +277,7 @@ impl Algorithm for ProgressivePhotonMapping {
                 Search::Tree(t) => t.within(p.hit.p, p.r2, gather),
                 Search::Grid(g) => g.within_radius(p.hit.p, p.r2, gather),
             }
-            update(p, m, phi, ALPHA);
+            update(p, m, phi, self.alpha);
         });
         // The current estimate of every pixel: L = τ / (π R² N_emitted).
         let norm = 1.0 / (PI * state.photons_emitted.max(1) as f32);

@@ -75,14 +75,8 @@ pub const MERGE_RADIUS: OptionSpec = OptionSpec {
     help: "initial merging radius, as a fraction of the scene's bounding-sphere radius",
 };
 
-/// `--radius-alpha A`: how fast the merging radius shrinks, the α of the Knaus–Zwicker schedule
-/// (chapter 8's [`ALPHA`], 2/3, unless given; SmallVCM's is 0.75).
-pub const RADIUS_ALPHA: OptionSpec = OptionSpec {
-    name: "radius-alpha",
-    value: Some("A"),
-    default: None,
-    help: "how fast the merging radius shrinks: r_i² = r_1² Π (k + A)/(k + 1), A in (0, 1] (default 2/3; SmallVCM uses 0.75)",
-};
+/// `--radius-alpha A`: chapter 8's option, here the α with which the merging radius shrinks.
+pub use crate::chapters::ppm::RADIUS_ALPHA;
 
 /// The merging radius of chapters 9 and 10: the initial radius r_1 as a fraction of the scene's
 /// bounding-sphere radius (`--merge-radius`), and the α with which it shrinks (`--radius-alpha`).
@@ -112,11 +106,7 @@ pub fn merging_radius(settings: &Settings, options: &Options) -> Result<MergeRad
     require(l <= MAX_MERGE_LENGTH, || format!("--max-length {l}: merging stores a light vertex's path length in 14 bits, so give at most {MAX_MERGE_LENGTH} segments"))?;
     let r: f32 = options.get(&MERGE_RADIUS)?;
     let fraction = crate::chapters::estimate::check_radius_fraction(MERGE_RADIUS.name, r)?;
-    let alpha: f32 = options.value(&RADIUS_ALPHA)?.unwrap_or(ALPHA);
-    // α = 1 keeps the radius fixed (a biased estimator, not a consistent one). At α ≤ 0 the radius
-    // shrinks so fast (r² ∝ 1/i or faster) that the noise stops falling: Knaus & Zwicker's
-    // schedule converges for 0 < α < 1.
-    require(alpha > 0.0 && alpha <= 1.0, || format!("--{} {alpha}: give a number in (0, 1], e.g. 0.75 (SmallVCM's) or 0.6666667 (2/3, the default)", RADIUS_ALPHA.name))?;
+    let alpha = crate::chapters::ppm::radius_alpha(options)?;
     Ok(MergeRadius { fraction, alpha })
 }
 
