@@ -411,8 +411,12 @@ pub fn default_pixel(scene: &Scene) -> UVec2 {
 /// An option value the algorithm refuses, or a recording that failed.
 pub fn record_items(scene: &Scene, settings: &Settings, entry: &AlgorithmEntry, options: &Options, focus: Vec<u64>) -> Result<Vec<(u64, Event)>, String> {
     let a = entry.build(scene, settings, &options.restricted(entry.options))?;
-    let (_, events) = record::recorded_focus_only(focus, || render_observed(scene, a.as_ref(), settings, Stop::Iterations(1), false, None, &mut |_, _| {}))
-        .map_err(|e| if matches!(entry.name, "bpm" | "vcm") { format!("{e}: too many merges to draw; give a smaller --merge-radius (the default is 0.003)") } else { e })?;
+    // Too many events come from merges: where the algorithm has a merging radius, say which.
+    let radius = entry.options.iter().find(|o| o.name == "merge-radius");
+    let (_, events) = record::recorded_focus_only(focus, || render_observed(scene, a.as_ref(), settings, Stop::Iterations(1), false, None, &mut |_, _| {})).map_err(|e| match radius {
+        Some(o) => format!("{e}: too many merges to draw; give a smaller --{} (the default is {})", o.name, o.default.unwrap_or("none")),
+        None => e,
+    })?;
     Ok(events)
 }
 
