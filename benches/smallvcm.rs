@@ -267,6 +267,8 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &Filter) {
         std::process::exit(2);
     }
     for &seconds in times {
+        // SmallVCM's `-t`: processor seconds, shared by its threads.
+        let cpu = (seconds * threads as f64).to_string();
         let (mut table, mut per_second): (Vec<Cell>, Vec<Cell>) = (Vec::new(), Vec::new());
         // Per pair: the 2σ interval of the MSE × time ratio (see `mse`).
         let mut intervals: Vec<Interval> = Vec::new();
@@ -281,8 +283,7 @@ fn equal_time(smallvcm: &Path, times: &[f64], filter: &Filter) {
                 let (mut theirs, mut ours) = (Vec::new(), Vec::new());
                 for run in 0..runs {
                     let mut s = Command::new(smallvcm);
-                    let cpu = seconds * threads as f64;
-                    s.args(["-s", &id.to_string(), "-a", their_algo, "-t", &cpu.to_string(), "-o"]).arg(out.join("smallvcm.hdr")).current_dir(&out);
+                    s.args(["-s", &id.to_string(), "-a", their_algo, "-t", &cpu, "-o"]).arg(out.join("smallvcm.hdr")).current_dir(&out);
                     s.env("SMALLVCM_SEED", smallvcm_seed(run).to_string());
                     let wall_s = timed(s).as_secs_f64();
                     let mut c = cesta_render(cesta, &scenes.join(file), algo, &out.join("cesta.pfm"));
