@@ -13,7 +13,8 @@ use crate::film::{valid_sample, Film, Frame};
 use crate::options::{OptionSpec, Options};
 use crate::rng::Rng;
 use crate::sampling::Heuristic;
-use crate::scene::{take_ray_count, Scene};
+use crate::geometry::Ray;
+use crate::scene::{take_ray_count, Intersection, Scene};
 use glam::{UVec2, Vec3A};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -159,27 +160,103 @@ where
     F: Fn(UVec2, &mut Rng, &mut Splats, &mut S) -> Vec3A + Sync,
 {
     let width = frame.width;
+    for_each_row(frame, init, |y, row, splats, scratch| {
+        for (x, px) in row.iter_mut().enumerate() {
+            let index = u64::from(y) * u64::from(width) + x as u64;
+            if crate::record::enabled() && crate::record::begin_pixel(index) {
+                continue; // a diagram's recording, which needs only the chosen pixels
+            }
+            let mut rng = Rng::for_item(settings.seed, iteration as u64, DOMAIN_CAMERA, index);
+            let v = f(UVec2::new(x as u32, y), &mut rng, splats, scratch);
+            splats.store(px, v);
+        }
+    });
+}
+
+/// [`for_each_pixel`] with a row's pixels taken two at a time: `pair` estimates two neighbours
+/// at once, `one` a single pixel (the last of a row of odd width, and every pixel while a diagram
+/// records, since the recorder follows one pixel at a time). Each pixel keeps its own random
+/// stream, so the image is the same to the bit as with `one` alone.
+///
+/// Why: one path is a chain of steps that each wait on the last (the hit, then the shading, then
+/// the next ray), and the processor idles in those waits. Two independent paths traced bounce
+/// by bounce ([`walk_pair`]) give it the other path's work to fill them: path tracing on the
+/// glass sphere got 10 % faster on one thread, 6 % on two (the book's benchmark page, 2026-12-25).
+pub fn for_each_pixel_pair<F, G>(settings: &Settings, iteration: u32, frame: &mut Frame, one: F, pair: G)
+where
+    F: Fn(UVec2, &mut Rng) -> Vec3A + Sync,
+    G: Fn([UVec2; 2], [&mut Rng; 2]) -> [Vec3A; 2] + Sync,
+{
+    let width = frame.width;
+    let rng = |index: u64| Rng::for_item(settings.seed, iteration as u64, DOMAIN_CAMERA, index);
+    for_each_row(frame, || (), |y, row, splats, ()| {
+        let recording = crate::record::enabled();
+        let mut x = 0;
+        while x < row.len() {
+            let index = u64::from(y) * u64::from(width) + x as u64;
+            let px = UVec2::new(x as u32, y);
+            if !recording && x + 1 < row.len() {
+                let (mut a, mut b) = (rng(index), rng(index + 1));
+                let [va, vb] = pair([px, px + UVec2::X], [&mut a, &mut b]);
+                splats.store(&mut row[x], va);
+                splats.store(&mut row[x + 1], vb);
+                x += 2;
+                continue;
+            }
+            if !(recording && crate::record::begin_pixel(index)) {
+                splats.store(&mut row[x], one(px, &mut rng(index)));
+            }
+            x += 1;
+        }
+    });
+}
+
+/// Follows a path one segment at a time: `step(path, hit)` is handed the hit of the path's next
+/// ray (`ray(path)`; `None` where it leaves the scene) and says whether the path goes on.
+#[inline(always)]
+pub fn walk<P>(scene: &Scene, path: &mut P, ray: impl Fn(&P) -> &Ray, mut step: impl FnMut(&mut P, Option<Intersection>) -> bool) {
+    while step(path, scene.intersect(ray(path))) {}
+}
+
+/// Two independent paths side by side, segment by segment: both rays are cast before either hit
+/// is handed on, so that the two searches, and then the two shadings, overlap in the processor
+/// (see [`for_each_pixel_pair`]). When one path ends the other goes on alone. `step(k, path, hit)`
+/// is called for path `k` (0 or 1) with the same hits, in the same order for each path, as two
+/// [`walk`]s make: the same results to the bit.
+#[inline(always)]
+pub fn walk_pair<P>(scene: &Scene, [a, b]: [&mut P; 2], ray: impl Fn(&P) -> &Ray, mut step: impl FnMut(usize, &mut P, Option<Intersection>) -> bool) {
+    // One loop for both, and for the one left when the other has ended: `step` is inlined twice,
+    // not four times (as two more `walk`s made it, which cost more time than the pair saved).
+    let (mut on_a, mut on_b) = (true, true);
+    while on_a || on_b {
+        let hit_a = if on_a { scene.intersect(ray(a)) } else { None };
+        let hit_b = if on_b { scene.intersect(ray(b)) } else { None };
+        if on_a {
+            on_a = step(0, a, hit_a);
+        }
+        if on_b {
+            on_b = step(1, b, hit_b);
+        }
+    }
+}
+
+/// Runs `row(y, pixels, splats, scratch)` for every row of the frame in parallel, then adds the
+/// rows' splats (see [`for_each_pixel_splatting`]).
+fn for_each_row<S, I, R>(frame: &mut Frame, init: I, row: R)
+where
+    I: Fn() -> S + Sync,
+    R: Fn(u32, &mut [Vec3A], &mut Splats, &mut S) + Sync,
+{
+    let width = frame.width;
     let band = Splats::band_pixels(frame);
     let rows: Vec<Splats> = frame
         .pixels
         .par_chunks_mut(width as usize)
         .enumerate()
-        .map(|(y, row)| {
+        .map(|(y, pixels)| {
             let mut splats = Splats::new(band);
             let mut scratch = init();
-            for (x, px) in row.iter_mut().enumerate() {
-                let index = y as u64 * width as u64 + x as u64;
-                if crate::record::enabled() && crate::record::begin_pixel(index) {
-                    continue; // a diagram's recording, which needs only the chosen pixels
-                }
-                let mut rng = Rng::for_item(settings.seed, iteration as u64, DOMAIN_CAMERA, index);
-                let v = f(UVec2::new(x as u32, y as u32), &mut rng, &mut splats, &mut scratch);
-                if valid_sample(v) {
-                    *px += v;
-                } else {
-                    splats.rejected += 1;
-                }
-            }
+            row(y as u32, pixels, &mut splats, &mut scratch);
             if crate::record::enabled() {
                 crate::record::end_item();
             }
@@ -228,6 +305,16 @@ impl Splats {
     pub fn add(&mut self, pixel: u32, value: Vec3A) {
         if valid_sample(value) {
             self.items.push((pixel, value));
+        } else {
+            self.rejected += 1;
+        }
+    }
+
+    /// Adds a pixel's own estimate to it; an invalid one is counted and dropped.
+    #[inline]
+    fn store(&mut self, px: &mut Vec3A, value: Vec3A) {
+        if valid_sample(value) {
+            *px += value;
         } else {
             self.rejected += 1;
         }

@@ -21,16 +21,22 @@
 //! ```
 //! Skipped work: with only delta lights (point, directional) no BSDF-sampled ray can hit a light, so
 //! emitter lookups and the MIS weights are not computed (`cesta info` reports it).
+//!
+//! Read `PathTracer::bounce` first: it is the algorithm, one segment of the path, and `Path` is
+//! what it carries from one segment to the next. `radiance` has the engine call it until the path
+//! ends (`render::walk`); `radiance_pair` has it trace two pixels' paths side by side
+//! (`render::walk_pair`, `render::for_each_pixel_pair`), which gives the same bits and keeps the
+//! processor busy while either path waits on its own last result (up to 10 % faster).
 
 use crate::bsdf::Mode;
-use crate::render::{for_each_pixel, Algorithm, AlgorithmEntry, Settings};
+use crate::render::{for_each_pixel_pair, walk, walk_pair, Algorithm, AlgorithmEntry, Settings};
 use crate::rng::Rng;
 use crate::film::Frame;
 use crate::geometry::Ray;
 use crate::record::{self, Join, Side};
 use crate::sampling::Heuristic;
-use crate::scene::Scene;
-use glam::Vec3A;
+use crate::scene::{Intersection, Scene};
+use glam::{UVec2, Vec3A};
 
 pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     name: "pt",
@@ -39,6 +45,31 @@ pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
     options: &[],
     new: |scene, _, _| Ok(Box::new(PathTracer::new(scene))),
 };
+
+/// A camera path being traced: what one bounce leaves the next.
+struct Path {
+    /// The ray to follow next.
+    ray: Ray,
+    /// The radiance found so far.
+    l: Vec3A,
+    /// f(x̄)/p(x̄) of the path so far.
+    beta: Vec3A,
+    /// The density with which the last bounce chose its direction (solid angle), and whether it
+    /// was a delta event: MIS needs it when that direction hits a light. The camera ray counts as
+    /// delta.
+    prev_pdf_w: f32,
+    prev_delta: bool,
+    /// The path's last vertex: the camera, then the last hit (the ray starts just off it).
+    prev_p: Vec3A,
+    /// Segments followed so far.
+    segments: u32,
+}
+
+impl Path {
+    fn new(ray: Ray) -> Self {
+        Path { ray, l: Vec3A::ZERO, beta: Vec3A::ONE, prev_pdf_w: 1.0, prev_delta: true, prev_p: ray.o, segments: 0 }
+    }
+}
 
 pub struct PathTracer {
     /// Can a BSDF-sampled ray hit a light at all? (area lights or a background)
@@ -52,88 +83,104 @@ impl PathTracer {
     }
 
     /// The radiance arriving along `ray` from the scene, estimated by one path.
-    pub fn radiance(&self, scene: &Scene, settings: &Settings, mut ray: Ray, rng: &mut Rng) -> Vec3A {
-        let mut l = Vec3A::ZERO;
-        let mut beta = Vec3A::ONE;
-        // The density with which the last bounce chose its direction (solid angle), and whether it was
-        // a delta event: MIS needs it when that direction hits a light. The camera ray counts as delta.
-        let mut prev_pdf_w = 1.0;
-        let mut prev_delta = true;
-        let mut prev_p = ray.o;
-        for segments in 1..=settings.max_length {
-            let Some(hit) = scene.intersect(&ray) else {
-                if self.hittable_lights {
-                    if let Some(bg) = scene.background {
-                        let light = &scene.lights[bg as usize];
-                        let w = self.mis_emitter_hit(scene, settings, bg, prev_delta, prev_pdf_w, || light.pdf_li(prev_p, Vec3A::ZERO, Vec3A::ZERO));
-                        l += beta * light.emitted(Vec3A::ZERO, ray.d) * w;
-                        record::background_hit(scene, bg, prev_p, ray.d, segments + 1, w, beta * light.emitted(Vec3A::ZERO, ray.d) * w);
-                    }
-                }
-                break;
-            };
-            record::vertex(scene, Side::Camera, &hit);
-            // The emitter hit: a path of `segments` segments found by BSDF sampling.
-            if self.hittable_lights {
-                if let Some(li) = hit.light() {
-                    let light = &scene.lights[li as usize];
-                    let le = light.emitted(hit.ng, hit.wo);
-                    if le.max_element() > 0.0 {
-                        let w = self.mis_emitter_hit(scene, settings, li, prev_delta, prev_pdf_w, || light.pdf_li(prev_p, hit.p, hit.ng));
-                        l += beta * le * w;
-                        record::emitter_hit(scene, li, &hit, segments + 1, w, beta * le * w);
-                    }
-                }
-            }
-            if segments == settings.max_length {
-                break;
-            }
-            let Some(bsdf) = scene.bsdf(&hit) else {
-                break; // the back of a one-sided surface
-            };
-            let q = bsdf.continuation();
-            if q <= 0.0 {
-                break; // a black surface reflects nothing: no light sampling needed either
-            }
-            // Next-event estimation: a path of `segments + 1` segments found by light sampling.
-            if !bsdf.is_delta() && !scene.light_distribution.is_empty() {
-                let (li, pmf) = scene.light_distribution.sample(rng.uniform());
-                let u = rng.uniform2();
-                if let Some(ls) = scene.lights[li].sample_li(hit.p, u) {
-                    let e = bsdf.eval(ls.wi, Mode::Radiance);
-                    if e.f_cos.max_element() > 0.0 && scene.unoccluded(&hit, ls.wi, &ls.target) {
-                        // Veach eq. 9.13 with one sample from each technique.
-                        let (pdf_w, value) = if crate::exercises::on(crate::exercises::id::CH01_LIGHT_PDF) && !ls.delta && ls.distance.is_finite() {
-                            // Exercise ch01-light-pdf switched on: the density converted by the student's code.
-                            let pdf_w = solid_angle_pdf(ls.pdf_a, ls.distance * ls.distance, ls.cos_light);
-                            (pdf_w, ls.value * (ls.pdf_w / pdf_w))
-                        } else {
-                            (ls.pdf_w, ls.value)
-                        };
-                        let w = if ls.delta { 1.0 } else { mis_weight(settings.heuristic, pmf * pdf_w, q * e.pdf_w) };
-                        l += beta * e.f_cos * value * (w / pmf);
-                        if record::enabled() {
-                            let end = record::light_sample_end(scene, li, pmf, hit.p, &ls);
-                            record::camera_join(Join::LightSample, 1, segments + 1, end.point, hit.p, Some(end), w, beta * e.f_cos * value * (w / pmf));
-                        }
-                    }
-                }
-            }
-            // Russian roulette (Arvo & Kirk 1990): survive with probability q, divide by it. Played
-            // before the BSDF is sampled, so an absorbed path does not pay for a direction it drops.
-            if q < 1.0 && rng.uniform() >= q {
-                break;
-            }
-            let Some(bs) = bsdf.sample(rng.uniform(), rng.uniform2(), Mode::Radiance) else {
-                break;
-            };
-            beta *= bs.weight / q;
-            prev_pdf_w = q * bs.pdf_w;
-            prev_delta = bs.delta;
-            prev_p = hit.p;
-            ray = hit.spawn(bs.wi);
+    pub fn radiance(&self, scene: &Scene, settings: &Settings, ray: Ray, rng: &mut Rng) -> Vec3A {
+        let mut path = Path::new(ray);
+        walk(scene, &mut path, |p| &p.ray, |p, hit| self.bounce(scene, settings, p, hit, rng));
+        path.l
+    }
+
+    /// Two paths at once: the same two estimates as two calls of [`PathTracer::radiance`], to the
+    /// bit, but traced side by side, which is faster (`render::walk_pair`).
+    pub fn radiance_pair(&self, scene: &Scene, settings: &Settings, rays: [Ray; 2], mut rngs: [&mut Rng; 2]) -> [Vec3A; 2] {
+        let (mut a, mut b) = (Path::new(rays[0]), Path::new(rays[1]));
+        // Inlined, or the hits would reach `bounce` through memory (15 % slower).
+        walk_pair(scene, [&mut a, &mut b], |p| &p.ray, #[inline(always)] |k, p, hit| self.bounce(scene, settings, p, hit, &mut *rngs[k]));
+        [a.l, b.l]
+    }
+
+    /// One segment of the path: given the hit of `path.ray` (`None`: it left the scene), adds
+    /// what light reaches the camera along the path so far and samples the next direction.
+    /// Returns whether the path goes on.
+    #[inline(always)]
+    fn bounce(&self, scene: &Scene, settings: &Settings, path: &mut Path, hit: Option<Intersection>, rng: &mut Rng) -> bool {
+        if path.segments >= settings.max_length {
+            return false; // only for a limit of 0: a path ends below at its limit
         }
-        l
+        path.segments += 1;
+        let segments = path.segments;
+        let Path { ray, beta, l, prev_pdf_w, prev_delta, prev_p, .. } = path;
+        let Some(hit) = hit else {
+            if self.hittable_lights {
+                if let Some(bg) = scene.background {
+                    let light = &scene.lights[bg as usize];
+                    let w = self.mis_emitter_hit(scene, settings, bg, *prev_delta, *prev_pdf_w, || light.pdf_li(*prev_p, Vec3A::ZERO, Vec3A::ZERO));
+                    *l += *beta * light.emitted(Vec3A::ZERO, ray.d) * w;
+                    record::background_hit(scene, bg, *prev_p, ray.d, segments + 1, w, *beta * light.emitted(Vec3A::ZERO, ray.d) * w);
+                }
+            }
+            return false;
+        };
+        record::vertex(scene, Side::Camera, &hit);
+        // The emitter hit: a path of `segments` segments found by BSDF sampling.
+        if self.hittable_lights {
+            if let Some(li) = hit.light() {
+                let light = &scene.lights[li as usize];
+                let le = light.emitted(hit.ng, hit.wo);
+                if le.max_element() > 0.0 {
+                    let w = self.mis_emitter_hit(scene, settings, li, *prev_delta, *prev_pdf_w, || light.pdf_li(*prev_p, hit.p, hit.ng));
+                    *l += *beta * le * w;
+                    record::emitter_hit(scene, li, &hit, segments + 1, w, *beta * le * w);
+                }
+            }
+        }
+        if segments >= settings.max_length {
+            return false;
+        }
+        let Some(bsdf) = scene.bsdf(&hit) else {
+            return false; // the back of a one-sided surface
+        };
+        let q = bsdf.continuation();
+        if q <= 0.0 {
+            return false; // a black surface reflects nothing: no light sampling needed either
+        }
+        // Next-event estimation: a path of `segments + 1` segments found by light sampling.
+        if !bsdf.is_delta() && !scene.light_distribution.is_empty() {
+            let (li, pmf) = scene.light_distribution.sample(rng.uniform());
+            let u = rng.uniform2();
+            if let Some(ls) = scene.lights[li].sample_li(hit.p, u) {
+                let e = bsdf.eval(ls.wi, Mode::Radiance);
+                if e.f_cos.max_element() > 0.0 && scene.unoccluded(&hit, ls.wi, &ls.target) {
+                    // Veach eq. 9.13 with one sample from each technique.
+                    let (pdf_w, value) = if crate::exercises::on(crate::exercises::id::CH01_LIGHT_PDF) && !ls.delta && ls.distance.is_finite() {
+                        // Exercise ch01-light-pdf switched on: the density converted by the student's code.
+                        let pdf_w = solid_angle_pdf(ls.pdf_a, ls.distance * ls.distance, ls.cos_light);
+                        (pdf_w, ls.value * (ls.pdf_w / pdf_w))
+                    } else {
+                        (ls.pdf_w, ls.value)
+                    };
+                    let w = if ls.delta { 1.0 } else { mis_weight(settings.heuristic, pmf * pdf_w, q * e.pdf_w) };
+                    *l += *beta * e.f_cos * value * (w / pmf);
+                    if record::enabled() {
+                        let end = record::light_sample_end(scene, li, pmf, hit.p, &ls);
+                        record::camera_join(Join::LightSample, 1, segments + 1, end.point, hit.p, Some(end), w, *beta * e.f_cos * value * (w / pmf));
+                    }
+                }
+            }
+        }
+        // Russian roulette (Arvo & Kirk 1990): survive with probability q, divide by it. Played
+        // before the BSDF is sampled, so an absorbed path does not pay for a direction it drops.
+        if q < 1.0 && rng.uniform() >= q {
+            return false;
+        }
+        let Some(bs) = bsdf.sample(rng.uniform(), rng.uniform2(), Mode::Radiance) else {
+            return false;
+        };
+        *beta *= bs.weight / q;
+        *prev_pdf_w = q * bs.pdf_w;
+        *prev_delta = bs.delta;
+        *prev_p = hit.p;
+        *ray = hit.spawn(bs.wi);
+        true
     }
 
     /// MIS weight of finding light `li` by BSDF sampling, against sampling it directly.
@@ -180,10 +227,17 @@ pub fn solid_angle_pdf(pdf_a: f32, dist2: f32, cos_light: f32) -> f32 {
 impl Algorithm for PathTracer {
     fn iteration(&self, scene: &Scene, settings: &Settings, iteration: u32, frame: &mut Frame) {
         let camera = &scene.camera;
-        for_each_pixel(settings, iteration, frame, |px, rng| {
-            let raster = px.as_vec2() + rng.uniform2();
-            self.radiance(scene, settings, camera.ray(raster), rng)
-        });
+        let ray = |px: UVec2, rng: &mut Rng| camera.ray(px.as_vec2() + rng.uniform2());
+        for_each_pixel_pair(
+            settings,
+            iteration,
+            frame,
+            |px, rng| self.radiance(scene, settings, ray(px, rng), rng),
+            |[pa, pb], [ra, rb]| {
+                let rays = [ray(pa, ra), ray(pb, rb)];
+                self.radiance_pair(scene, settings, rays, [ra, rb])
+            },
+        );
     }
 
     fn skipped(&self) -> Vec<String> {
