@@ -310,6 +310,12 @@ impl Splats {
         }
     }
 
+    /// Moves `other`'s splats after this list's, leaving it empty (and its memory for reuse).
+    fn append(&mut self, other: &mut Splats) {
+        self.items.append(&mut other.items);
+        self.rejected += std::mem::take(&mut other.rejected);
+    }
+
     /// Adds a pixel's own estimate to it; an invalid one is counted and dropped.
     #[inline]
     fn store(&mut self, px: &mut Vec3A, value: Vec3A) {
@@ -382,6 +388,57 @@ where
     I: Fn() -> R + Sync,
     F: Fn(u64, &mut Rng, &mut Splats, &mut R) + Sync,
 {
+    light_blocks(count, frame, init, |paths, splats, r| {
+        for i in paths {
+            let mut rng = Rng::for_item(settings.seed, iteration as u64, DOMAIN_LIGHT, i);
+            if crate::record::enabled() {
+                crate::record::begin_item(i);
+            }
+            f(i, &mut rng, splats, r);
+        }
+    })
+}
+
+/// [`for_each_light_path`] with the paths taken two at a time, as [`for_each_pixel_pair`] takes
+/// pixels: `pair` traces two consecutive paths side by side, each with its own random stream, the
+/// second splatting into a list of its own that is added after the first's, so that every pixel
+/// receives the same splats in the same order as from `one`, which traces a single path (the last
+/// of a block of odd size, and every path while a diagram records).
+pub fn for_each_light_path_pair<F, G>(settings: &Settings, iteration: u32, count: u64, frame: &mut Frame, one: F, pair: G)
+where
+    F: Fn(&mut Rng, &mut Splats) + Sync,
+    G: Fn([&mut Rng; 2], [&mut Splats; 2]) + Sync,
+{
+    let band = Splats::band_pixels(frame);
+    let rng = |i: u64| Rng::for_item(settings.seed, iteration as u64, DOMAIN_LIGHT, i);
+    light_blocks(count, frame, || Splats::new(band), |paths, splats, second| {
+        let recording = crate::record::enabled();
+        let mut i = paths.start;
+        while i < paths.end {
+            if !recording && i + 1 < paths.end {
+                pair([&mut rng(i), &mut rng(i + 1)], [&mut *splats, &mut *second]);
+                splats.append(second);
+                i += 2;
+                continue;
+            }
+            if recording {
+                crate::record::begin_item(i);
+            }
+            one(&mut rng(i), splats);
+            i += 1;
+        }
+    });
+}
+
+/// Runs `block(paths, splats, r)` for each block of [`LIGHT_BLOCK`] of the `count` light paths in
+/// parallel, a batch of blocks at a time, adds the blocks' splats to the frame in block order, and
+/// returns the blocks' values `r` (made by `init`) in block order.
+fn light_blocks<R, I, B>(count: u64, frame: &mut Frame, init: I, block: B) -> Vec<R>
+where
+    R: Send,
+    I: Fn() -> R + Sync,
+    B: Fn(std::ops::Range<u64>, &mut Splats, &mut R) + Sync,
+{
     let blocks = count.div_ceil(LIGHT_BLOCK);
     let band = Splats::band_pixels(frame);
     let mut out = Vec::with_capacity(blocks as usize);
@@ -393,13 +450,7 @@ where
             .map(|b| {
                 let mut splats = Splats::new(band);
                 let mut r = init();
-                for i in b * LIGHT_BLOCK..((b + 1) * LIGHT_BLOCK).min(count) {
-                    let mut rng = Rng::for_item(settings.seed, iteration as u64, DOMAIN_LIGHT, i);
-                    if crate::record::enabled() {
-                        crate::record::begin_item(i);
-                    }
-                    f(i, &mut rng, &mut splats, &mut r);
-                }
+                block(b * LIGHT_BLOCK..((b + 1) * LIGHT_BLOCK).min(count), &mut splats, &mut r);
                 if crate::record::enabled() {
                     crate::record::end_item();
                 }

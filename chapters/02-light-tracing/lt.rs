@@ -19,16 +19,21 @@
 //! ```text
 //! cargo run --release -- render scenes/cornell-large-glass-point.toml --algo lt --spp 32 --out lt.png
 //! ```
+//!
+//! Read `LightTracer::start` (the light's point, joined to the camera) and `LightTracer::bounce`
+//! (one segment: the vertex joined to the camera, the next direction); `trace` runs one path
+//! through them, `trace_pair` two side by side, which gives the same splats and is faster (see
+//! chapter 1 and `render::walk_pair`).
 
 use crate::bsdf::Mode;
 use crate::film::Frame;
-use crate::geometry::NO_PRIM;
+use crate::geometry::{Ray, NO_PRIM};
 use crate::math::offset_ray_origin;
 use crate::options::{require, OptionSpec};
-use crate::render::{for_each_light_path, Algorithm, AlgorithmEntry, Settings, Splats};
+use crate::render::{for_each_light_path_pair, walk, walk_pair, Algorithm, AlgorithmEntry, Settings, Splats};
 use crate::record::{self, Event, Join, Side};
 use crate::rng::Rng;
-use crate::scene::Scene;
+use crate::scene::{Intersection, Scene};
 use glam::Vec3A;
 
 pub const ENTRY: AlgorithmEntry = AlgorithmEntry {
@@ -61,20 +66,58 @@ pub struct LightTracer {
     pub skipped: bool,
 }
 
+/// A light path being traced: what one bounce leaves the next.
+struct LightPath {
+    /// The ray to follow next.
+    ray: Ray,
+    /// The path's throughput over its density so far (flux per path).
+    beta: Vec3A,
+    /// Segments followed so far.
+    segments: u32,
+}
+
 impl LightTracer {
     /// Traces one light path and splats its camera connections; `paths` is the number of light paths
     /// of the iteration (each splat is divided by it).
     pub fn trace(scene: &Scene, settings: &Settings, paths: f32, rng: &mut Rng, splats: &mut Splats) {
+        if let Some(mut path) = Self::start(scene, settings, paths, rng, splats) {
+            Self::follow(scene, settings, paths, &mut path, rng, splats);
+        }
+    }
+
+    /// Two light paths at once: the same splats as two calls of [`LightTracer::trace`], each path's
+    /// into its own list, but traced side by side, which is faster (`render::walk_pair`).
+    pub fn trace_pair(scene: &Scene, settings: &Settings, paths: f32, [ra, rb]: [&mut Rng; 2], [sa, sb]: [&mut Splats; 2]) {
+        match (Self::start(scene, settings, paths, ra, sa), Self::start(scene, settings, paths, rb, sb)) {
+            (Some(mut a), Some(mut b)) => {
+                let (mut rngs, mut splats) = ([ra, rb], [sa, sb]);
+                // Inlined, or the hits would reach `bounce` through memory.
+                walk_pair(scene, [&mut a, &mut b], |p| &p.ray, #[inline(always)] |k, p, hit| Self::bounce(scene, settings, paths, p, hit, &mut *rngs[k], &mut *splats[k]));
+            }
+            (Some(mut a), None) => Self::follow(scene, settings, paths, &mut a, ra, sa),
+            (None, Some(mut b)) => Self::follow(scene, settings, paths, &mut b, rb, sb),
+            (None, None) => {}
+        }
+    }
+
+    /// Follows a started path to its end.
+    fn follow(scene: &Scene, settings: &Settings, paths: f32, path: &mut LightPath, rng: &mut Rng, splats: &mut Splats) {
+        walk(scene, path, |p| &p.ray, |p, hit| Self::bounce(scene, settings, paths, p, hit, rng, splats));
+    }
+
+    /// A point and a direction sampled on a light, and the light's own surface joined to the
+    /// camera (s = 1, t = 1). `None` when no path leaves the light, or none can have a vertex to join
+    /// to the camera (a limit of one segment).
+    #[inline(always)]
+    fn start(scene: &Scene, settings: &Settings, paths: f32, rng: &mut Rng, splats: &mut Splats) -> Option<LightPath> {
         if scene.light_distribution.is_empty() {
-            return;
+            return None;
         }
         let camera = &scene.camera;
         let (li, pmf) = scene.light_distribution.sample(rng.uniform());
         let light = &scene.lights[li];
         let (u_pos, u_dir) = (rng.uniform2(), rng.uniform2());
-        let Some(em) = light.sample_le(u_pos, u_dir, scene.bound_centre, scene.bound_radius) else {
-            return;
-        };
+        let em = light.sample_le(u_pos, u_dir, scene.bound_centre, scene.bound_radius)?;
         record::light_start(light, li, pmf, &em);
         // The light's own surface seen by the camera (s = 1, t = 1): only area lights have one.
         if let Some((err, n, prim)) = em.surface {
@@ -91,39 +134,48 @@ impl LightTracer {
                 }
             }
         }
-        let mut beta = em.weight / pmf;
-        let mut ray = em.ray();
         // The vertex after k segments connects to the camera with one more: k < max_length.
-        for k in 1..settings.max_length {
-            let Some(hit) = scene.intersect(&ray) else { break };
-            record::vertex(scene, Side::Light, &hit);
-            let Some(bsdf) = scene.bsdf(&hit) else { break };
-            let q = bsdf.continuation();
-            if q <= 0.0 {
-                break;
-            }
-            if !bsdf.is_delta() {
-                if let Some(pr) = camera.project(hit.p) {
-                    let e = bsdf.eval(pr.to_camera, Mode::Importance);
-                    if e.f_cos.max_element() > 0.0 {
-                        let o = offset_ray_origin(hit.p, hit.err, hit.ng, pr.to_camera);
-                        if scene.segment_clear(o, camera.position, [hit.prim, NO_PRIM]) {
-                            let v = splat(beta, e.f_cos, camera_importance(camera.plane_distance, pr.cos), pr.distance, paths);
-                            splats.add(pr.pixel, v);
-                            record::record(|| Event::Joined { join: Join::CameraSplat, s: k + 1, t: 1, light_point: hit.p, camera_point: camera.position, end: None, weight: 1.0, value: v, pixel: pr.pixel });
-                        }
+        (settings.max_length > 1).then(|| LightPath { ray: em.ray(), beta: em.weight / pmf, segments: 0 })
+    }
+
+    /// One segment of the light path: given the hit of `path.ray` (`None`: it left the scene),
+    /// joins it to the camera (s = k + 1, t = 1) and samples the next direction. Returns whether
+    /// the path goes on.
+    #[inline(always)]
+    fn bounce(scene: &Scene, settings: &Settings, paths: f32, path: &mut LightPath, hit: Option<Intersection>, rng: &mut Rng, splats: &mut Splats) -> bool {
+        let camera = &scene.camera;
+        path.segments += 1;
+        let (k, beta) = (path.segments, path.beta);
+        let Some(hit) = hit else { return false };
+        record::vertex(scene, Side::Light, &hit);
+        let Some(bsdf) = scene.bsdf(&hit) else { return false };
+        let q = bsdf.continuation();
+        if q <= 0.0 {
+            return false;
+        }
+        if !bsdf.is_delta() {
+            if let Some(pr) = camera.project(hit.p) {
+                let e = bsdf.eval(pr.to_camera, Mode::Importance);
+                if e.f_cos.max_element() > 0.0 {
+                    let o = offset_ray_origin(hit.p, hit.err, hit.ng, pr.to_camera);
+                    if scene.segment_clear(o, camera.position, [hit.prim, NO_PRIM]) {
+                        let v = splat(beta, e.f_cos, camera_importance(camera.plane_distance, pr.cos), pr.distance, paths);
+                        splats.add(pr.pixel, v);
+                        record::record(|| Event::Joined { join: Join::CameraSplat, s: k + 1, t: 1, light_point: hit.p, camera_point: camera.position, end: None, weight: 1.0, value: v, pixel: pr.pixel });
                     }
                 }
             }
-            // Russian roulette with the material's survival probability, before the BSDF is
-            // sampled, as in chapter 1.
-            if q < 1.0 && rng.uniform() >= q {
-                break;
-            }
-            let Some(bs) = bsdf.sample(rng.uniform(), rng.uniform2(), Mode::Importance) else { break };
-            beta *= bs.weight / q;
-            ray = hit.spawn(bs.wi);
         }
+        // Russian roulette with the material's survival probability, before the BSDF is
+        // sampled, as in chapter 1.
+        if q < 1.0 && rng.uniform() >= q {
+            return false;
+        }
+        let Some(bs) = bsdf.sample(rng.uniform(), rng.uniform2(), Mode::Importance) else { return false };
+        path.beta = beta * (bs.weight / q);
+        path.ray = hit.spawn(bs.wi);
+        // The next vertex, after k + 1 segments, still joins the camera with one more.
+        k + 1 < settings.max_length
     }
 }
 
@@ -162,8 +214,9 @@ impl Algorithm for LightTracer {
         if self.skipped {
             return;
         }
-        for_each_light_path(settings, iteration, n, frame, |_, rng, splats| {
-            Self::trace(scene, settings, n as f32, rng, splats);
+        let paths = n as f32;
+        for_each_light_path_pair(settings, iteration, n, frame, |rng, splats| Self::trace(scene, settings, paths, rng, splats), |rngs, splats| {
+            Self::trace_pair(scene, settings, paths, rngs, splats);
         });
     }
 
