@@ -41,7 +41,7 @@ fn two_light_paths_at_once_are_two_light_paths() {
 #[test]
 fn paired_light_paths_keep_their_splats_and_rejections() {
     let settings = Settings::default();
-    let value = |i: u32| if i % 3 == 0 { Vec3A::NAN } else { Vec3A::splat(i as f32) };
+    let value = |i: u32| if i.is_multiple_of(3) { Vec3A::NAN } else { Vec3A::splat(i as f32) };
     let mut single = Frame::new(4, 4);
     let mut next = std::sync::atomic::AtomicU32::new(0);
     for_each_light_path(&settings, 0, 101, &mut single, |i, _, splats| {
