@@ -139,6 +139,19 @@ fn flush_rays() {
 pub const DOMAIN_CAMERA: u64 = 1;
 pub const DOMAIN_LIGHT: u64 = 2;
 
+/// The random stream of pixel `index` (row-major) in iteration `iteration`.
+#[must_use]
+pub fn camera_rng(settings: &Settings, iteration: u32, index: u64) -> Rng {
+    Rng::for_item(settings.seed, u64::from(iteration), DOMAIN_CAMERA, index)
+}
+
+/// The random stream of light path `index` in iteration `iteration`; bidirectional methods that
+/// trace one light path per pixel give it the pixel's index.
+#[must_use]
+pub fn light_rng(settings: &Settings, iteration: u32, index: u64) -> Rng {
+    Rng::for_item(settings.seed, u64::from(iteration), DOMAIN_LIGHT, index)
+}
+
 /// Runs `f(pixel, rng)` for every pixel in parallel and stores the returned estimate.
 /// Invalid (non-finite or negative) estimates are dropped and counted in `frame.rejected`.
 pub fn for_each_pixel<F>(settings: &Settings, iteration: u32, frame: &mut Frame, f: F)
@@ -153,7 +166,7 @@ where
 /// to the camera). The splats are added after the pixel estimates, in row order, so the result is the
 /// same whatever the number of threads. `scratch` is working memory the caller reuses from pixel to
 /// pixel (made by `init`, one per image row), so no pixel allocates. Light-path random numbers for
-/// the same pixel come from `Rng::for_item(seed, iteration, DOMAIN_LIGHT, index)`.
+/// the same pixel come from [`light_rng`] with the pixel's index.
 pub fn for_each_pixel_splatting<S, I, F>(settings: &Settings, iteration: u32, frame: &mut Frame, init: I, f: F)
 where
     I: Fn() -> S + Sync,
@@ -166,7 +179,7 @@ where
             if crate::record::enabled() && crate::record::begin_pixel(index) {
                 continue; // a diagram's recording, which needs only the chosen pixels
             }
-            let mut rng = Rng::for_item(settings.seed, iteration as u64, DOMAIN_CAMERA, index);
+            let mut rng = camera_rng(settings, iteration, index);
             let v = f(UVec2::new(x as u32, y), &mut rng, splats, scratch);
             splats.store(px, v);
         }
@@ -188,7 +201,7 @@ where
     G: Fn([UVec2; 2], [&mut Rng; 2]) -> [Vec3A; 2] + Sync,
 {
     let width = frame.width;
-    let rng = |index: u64| Rng::for_item(settings.seed, iteration as u64, DOMAIN_CAMERA, index);
+    let rng = |index: u64| camera_rng(settings, iteration, index);
     for_each_row(frame, || (), |y, row, splats, ()| {
         let recording = crate::record::enabled();
         let mut x = 0;
@@ -390,7 +403,7 @@ where
 {
     light_blocks(count, frame, init, |paths, splats, r| {
         for i in paths {
-            let mut rng = Rng::for_item(settings.seed, iteration as u64, DOMAIN_LIGHT, i);
+            let mut rng = light_rng(settings, iteration, i);
             if crate::record::enabled() {
                 crate::record::begin_item(i);
             }
@@ -410,7 +423,7 @@ where
     G: Fn([&mut Rng; 2], [&mut Splats; 2]) + Sync,
 {
     let band = Splats::band_pixels(frame);
-    let rng = |i: u64| Rng::for_item(settings.seed, iteration as u64, DOMAIN_LIGHT, i);
+    let rng = |i: u64| light_rng(settings, iteration, i);
     light_blocks(count, frame, || Splats::new(band), |paths, splats, second| {
         let recording = crate::record::enabled();
         let mut i = paths.start;

@@ -7,7 +7,7 @@ mod common;
 
 use cesta::chapters::pt::PathTracer;
 use cesta::film::Frame;
-use cesta::render::{for_each_pixel, for_each_pixel_pair, Settings, DOMAIN_CAMERA};
+use cesta::render::{camera_rng, for_each_pixel, for_each_pixel_pair, Settings};
 use cesta::rng::Rng;
 use cesta::sampling::Heuristic;
 use glam::{UVec2, Vec3A};
@@ -24,7 +24,7 @@ fn two_paths_at_once_are_two_paths() {
             let settings = Settings { max_length, heuristic, seed: 5 };
             let mut lit = 0;
             for i in 0..400u64 {
-                let rng = |k: u64| Rng::for_item(settings.seed, 0, DOMAIN_CAMERA, k);
+                let rng = |k: u64| camera_rng(&settings, 0, k);
                 let ray = |k: u64, rng: &mut Rng| scene.camera.ray(UVec2::new((k % 64) as u32, (k / 64) as u32).as_vec2() + rng.uniform2());
                 let (a, b) = (2 * i, 2 * i + 1);
                 let one = |k: u64| {

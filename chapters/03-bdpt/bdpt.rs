@@ -50,7 +50,7 @@ use crate::light::Target;
 use crate::math::offset_ray_origin;
 use crate::options::{require, OptionSpec, Options};
 use crate::record::{self, Event, Join, LightEnd, Side};
-use crate::render::{for_each_pixel_splatting, Algorithm, AlgorithmEntry, Settings, Splats, DOMAIN_LIGHT};
+use crate::render::{for_each_pixel_splatting, light_rng, Algorithm, AlgorithmEntry, Settings, Splats};
 use crate::rng::Rng;
 use crate::scene::{Intersection, Scene};
 use glam::Vec3A;
@@ -457,7 +457,7 @@ impl Algorithm for Bdpt {
         let init = || Vec::with_capacity(settings.max_length as usize);
         for_each_pixel_splatting(settings, iteration, frame, init, |px, rng, splats, vertices| {
             let index = px.y as u64 * scene.camera.width as u64 + px.x as u64;
-            let mut light_rng = Rng::for_item(settings.seed, iteration as u64, DOMAIN_LIGHT, index);
+            let mut light_rng = light_rng(settings, iteration, index);
             let raster = px.as_vec2() + rng.uniform2();
             self.sample(scene, settings, &ctx, raster, rng, &mut light_rng, vertices, splats)
         });

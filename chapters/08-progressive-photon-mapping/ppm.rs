@@ -47,8 +47,7 @@ use crate::hashgrid::HashGrid;
 use crate::chapters::photons::{trace_map, trace_paths, MapKind, Photon, PhotonSettings};
 use crate::film::Frame;
 use crate::options::{require, OptionSpec, Options};
-use crate::render::{Algorithm, AlgorithmEntry, Settings, DOMAIN_CAMERA};
-use crate::rng::Rng;
+use crate::render::{camera_rng, Algorithm, AlgorithmEntry, Settings};
 use crate::scene::{Intersection, Scene};
 use glam::{Vec2, Vec3A};
 use rayon::prelude::*;
@@ -187,7 +186,7 @@ fn camera_pass(scene: &Scene, settings: &Settings, max_radius: f32) -> State {
     let per_pixel: Vec<(Option<MeasurementPoint>, Vec3A)> = (0..w * h)
         .into_par_iter()
         .map(|pixel| {
-            let mut rng = Rng::for_item(settings.seed, 0, DOMAIN_CAMERA, pixel as u64);
+            let mut rng = camera_rng(settings, 0, pixel as u64);
             let raster = Vec2::new((pixel % w) as f32, (pixel / w) as f32) + rng.uniform2();
             let mut emitted = Vec3A::ZERO;
             let end = follow_specular(scene, cam.ray(raster), 1, settings.max_length, &mut rng, Some(&mut emitted));
