@@ -1,9 +1,10 @@
 //! cesta against SmallVCM, side by side: the five glossy reference variants at 512 × 512, paths of
 //! at most 10 segments, both programs on all cores (2 here), a fixed number of iterations per
 //! algorithm. The two programs are run as processes, alternated (SmallVCM, cesta, SmallVCM, cesta),
-//! and each one's time is the minimum of its runs; the ratio printed is SmallVCM's time over
-//! cesta's (above 1: cesta is faster). Run under the same conditions, at the same moment, the
-//! ratio is what this machine's ±15 % drift cannot move much; absolute figures are not compared.
+//! and each one's time is the minimum of its runs, with the slowest printed beside it; the ratio
+//! printed is SmallVCM's time over cesta's (above 1: cesta is faster). Run under the same
+//! conditions, at the same moment, the ratio is what this machine's ±15 % drift cannot move much;
+//! absolute figures are not compared.
 //! The first line names the processor: machines of one kind may differ in it, and the ratios
 //! move with it (see the book's benchmark page, 2026-12-24).
 //!
@@ -150,17 +151,31 @@ fn main() {
                 continue;
             }
             let n = ((f64::from(*iterations) * scale).round() as u32).max(1);
+            // Each program's fastest and slowest run: the ratio uses the fastest, and the slowest
+            // shows when one program's runs were out of line with its others (a slow spell).
             let (mut best_s, mut best_c) = (Duration::MAX, Duration::MAX);
+            let (mut worst_s, mut worst_c) = (Duration::ZERO, Duration::ZERO);
             for _ in 0..rounds {
                 let mut s = Command::new(&smallvcm);
                 s.args(["-s", &id.to_string(), "-a", theirs, "-i", &n.to_string(), "-o"]).arg(out.join("smallvcm.hdr")).current_dir(&out);
-                best_s = best_s.min(timed(s));
+                let t = timed(s);
+                (best_s, worst_s) = (best_s.min(t), worst_s.max(t));
                 let mut c = cesta_render(cesta, &scenes.join(file), algo, &out.join("cesta.pfm"));
                 c.args(["--spp", &n.to_string()]);
-                best_c = best_c.min(timed(c));
+                let t = timed(c);
+                (best_c, worst_c) = (best_c.min(t), worst_c.max(t));
             }
             let ratio = best_s.as_secs_f64() / best_c.as_secs_f64();
-            eprintln!("{:28} {:5} {n:3} iterations: SmallVCM {:6.2} s, cesta {:6.2} s, ratio {ratio:.2}", SCENES[si].2, algo, best_s.as_secs_f64(), best_c.as_secs_f64());
+            let slowest = |t: Duration| if rounds > 1 { format!(" (slowest {:5.2})", t.as_secs_f64()) } else { String::new() };
+            eprintln!(
+                "{:28} {:5} {n:3} iterations: SmallVCM {:6.2} s{}, cesta {:6.2} s{}, ratio {ratio:.2}",
+                SCENES[si].2,
+                algo,
+                best_s.as_secs_f64(),
+                slowest(worst_s),
+                best_c.as_secs_f64(),
+                slowest(worst_c)
+            );
             table.push((si, ai, ratio));
             // Both images of the last round hold the same iterations of the same estimator: their
             // MSEs' ratio times the speed ratio is the MSE × time ratio of the equal-time mode,
